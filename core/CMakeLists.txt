@@ -27,7 +27,9 @@ target_link_libraries(seisph-core
   PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ${CMAKE_DL_LIBS})
 set_target_properties(seisph-core PROPERTIES OUTPUT_NAME seisph-core)
 
-add_executable(seisph cli/main.cpp)
+# One file per command (cli/cmd_<name>.cpp registers itself); new commands need no edit here.
+file(GLOB SEISPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(seisph ${SEISPH_CLI_SOURCES})
 target_link_libraries(seisph PRIVATE seisph-core Boost::program_options)
 set_target_properties(seisph PROPERTIES BUILD_RPATH "$ORIGIN/../lib" INSTALL_RPATH "$ORIGIN/../lib")
 

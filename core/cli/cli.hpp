@@ -1,0 +1,50 @@
+// Shared pieces of the seisph command line. Each command lives in its own cmd_<name>.cpp and
+// registers itself with SEISPH_COMMAND; main.cpp only dispatches (DESIGN.md section 4).
+#pragma once
+
+#include <boost/program_options.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "seisph/case.hpp"
+
+namespace seisph::cli {
+
+namespace po = boost::program_options;
+
+using CommandFn = std::function<int(const std::vector<std::string>&)>;
+
+struct Command {
+    std::string name;
+    std::string usage;  ///< one or more lines for the help text, without the leading "  "
+    int order = 100;    ///< position in the help text
+    CommandFn fn;
+};
+
+/// All registered commands, sorted by order.
+std::vector<Command>& commands();
+/// The help text built from the registered commands.
+std::string usage();
+
+struct Registrar {
+    Registrar(Command c);
+};
+
+#define SEISPH_CLI_CONCAT2(a, b) a##b
+#define SEISPH_CLI_CONCAT(a, b) SEISPH_CLI_CONCAT2(a, b)
+/// SEISPH_COMMAND("name", order, "usage line", function)
+#define SEISPH_COMMAND(name, order, usage_text, fn) \
+    static const ::seisph::cli::Registrar SEISPH_CLI_CONCAT(seisph_cmd_, __LINE__)({name, usage_text, order, fn})
+
+/// --set KEY=VALUE strings into overrides (InputError on a malformed one).
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets);
+
+/// Parse with boost::program_options; errors become InputError with the usage text.
+po::variables_map parse(const std::vector<std::string>& args, po::options_description& opts,
+                        const po::positional_options_description& pos);
+
+/// --threads N (0 = all cores).
+void set_threads(int n);
+
+}  // namespace seisph::cli
