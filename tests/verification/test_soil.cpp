@@ -75,10 +75,25 @@ TEST_CASE("random jitter of 1 % dx: no blow-up, the same collapse run-out within
     CHECK(std::abs(b - a) / a < 0.05);
 }
 
-// KNOWN FAILURE (may_fail: reported, does not fail the suite; issue 3 stays open): the Bui et
-// al. (2008) collapse at dx = 5 mm fails along too flat a line. Measured: run-out 0.387 m
-// (band 0.32-0.38 m; inside it with VERIFICATION's +-10 %), failure line 27 degrees
-// (54.9 +- 3), final height 0.0999 m (0.1 +- 5 %: passes).
+// KNOWN FAILURE (may_fail: reported, does not fail the suite; issue 3 stays open): the Bui et al.
+// (2008) collapse fails along too flat a line. Measured at dx = 5 mm: run-out 0.387 m (band
+// 0.32-0.38 m; inside it with VERIFICATION's +-10 %), final height 0.0999 m (passes), failure line
+// 26.9 deg (54.9 +- 3). The elastic K0 = nu/(1-nu) = 0.43 starts the column beyond yield
+// (VERIFICATION.md A.1); Jaky's 1 - sin(phi) = 0.661, inside the cone, gives 0.372 m and the same
+// 26.9 deg (but the jitter test above then differs by 5.4 %). The 27 deg is not an artefact of the
+// metric: it is 26.8-27.3 deg for moved thresholds from dx/4 to 2 dx and 28.1 / 26.9 / 26.5 deg at
+// dx = 10 / 5 / 2.5 mm. The primary slip surface is steep (44-53 deg at t = 0.1 s, the same
+// thresholds); the exposed scarp then fails back towards the wall until t = 0.6 s and the top is
+// lowered everywhere beyond 0.02 m from the wall, so no wedge stays undisturbed. Unchanged (26-28
+// deg) with the gradient correction off, artificial viscosity 0, a no-slip left wall, MLS stress
+// regularisation every step, or wall stress extrapolated without the gravity term. The run-out
+// grows with refinement (0.354 / 0.387 / 0.451 m at dx = 10 / 5 / 2.5 mm) only through the front
+// criterion (two particles per dx-wide column, i.e. a thickness of 2 dx): the deposit profiles
+// coincide, and a front at a fixed 20 mm thickness (2 cm bins) is 0.32 m at all three spacings.
+// Doubt about the references: a deposit whose surface nowhere exceeds phi = 19.8 deg, lying on an
+// intact wedge under a 54.9 deg line with h_inf = h0, reaches at least 0.13 + 0.1 / tan(19.8 deg) =
+// 0.41 m, so run-out <= 0.38 m and the 54.9 deg line with an intact top need a deposit steeper than
+// phi.
 TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m, height 0.1 m +- 5 %, failure line 54.9 +- 3 deg" *
           doctest::may_fail()) {
     const auto r = test::run_case("configs/validation/bui2008_collapse.toml", {{"discretisation.spacing", "0.005"}},
@@ -92,6 +107,22 @@ TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m, height 0.1 m +- 5 %,
     CHECK(std::abs(angle - (45.0 + 19.8 / 2)) <= 3.0);
 }
 
+// The failure line is a property of the displacement field, not of the moved threshold: at
+// dx = 10 mm the angle is 27.0 / 27.0 / 28.1 / 29.3 deg for thresholds of 2.5 / 5 / 10 / 20 mm
+// (and 26.8-27.3 deg for dx/4 to 2 dx at dx = 5 mm), so the 27 deg of the case above is what the
+// simulated collapse leaves, not an artefact of where "moved" starts.
+TEST_CASE("Bui 2008 collapse: the failure angle hardly depends on the moved threshold (dx/2 against 2 dx)") {
+    auto angle = [](const char* thr, const char* tag) {
+        return metric(test::run_case("configs/validation/bui2008_collapse.toml",
+                                     {{"discretisation.spacing", "0.01"}, {"post.moved_threshold", thr}}, tag)
+                          .summary,
+                      "failure_angle_deg");
+    };
+    const double a = angle("0.005", "angle-thr-half"), b = angle("0.02", "angle-thr-double");
+    MESSAGE("failure line " << a << " deg (moved > 5 mm), " << b << " deg (moved > 20 mm)");
+    CHECK(std::abs(a - b) < 4.0);
+}
+
 TEST_CASE("column collapse a = 2: an over-frictional material (phi = 60 deg) falls below the band") {
     // Negative control of VERIFICATION.md B.9: (L_inf - L0)/L0 below 2.40.
     const auto r = test::run_case("configs/validation/column_collapse_a2.toml",
@@ -103,8 +134,16 @@ TEST_CASE("column collapse a = 2: an over-frictional material (phi = 60 deg) fal
     CHECK(dl < 2.40);
 }
 
-// KNOWN FAILURE (may_fail): the same material as Bui's runs out to (L_inf - L0)/L0 = 4.4
-// at dx = 5 mm, beyond the band [2.40, 3.60].
+// KNOWN FAILURE (may_fail): the same material as Bui's runs out to (L_inf - L0)/L0 = 4.4 at
+// dx = 5 mm (4.5 with Jaky's K0), beyond the band [2.40, 3.60]; H_inf/L0 = 0.86 passes. The figure
+// depends on spacing (2.35 / 4.37 / 5.04 at dx = 10 / 5 / 2.5 mm) through the front criterion (two
+// particles per dx column): the deposit profiles agree within a few mm at all three spacings and
+// end in a 5-10 mm thick tail that reaches 0.6-0.7 m. With a front at a fixed thickness over 2 cm
+// bins instead, 20 mm gives 0.32-0.36 m and 5 mm gives 0.60-0.70 m, so the band is met or missed by
+// the choice of thickness. Doubt about the band: VERIFICATION.md B.9's true-2D aluminium-rod law
+// (Nguyen, Bui & Fukagawa 2015; Bui's rods) gives 3.80 a^0.73 = 6.3 at a = 2 and h_inf = 0.089 m,
+// the mu(I) continuum 2.2 a = 4.4; the band [2.40, 3.60] is the sand and glass-bead fits of Lube
+// and Lajeunesse.
 TEST_CASE("column collapse a = 2: normalised run-out in [2.40, 3.60], final height / L0 in [0.8, 1.7]" *
           doctest::may_fail()) {
     const auto r = test::run_case("configs/validation/column_collapse_a2.toml", {{"discretisation.spacing", "0.005"}},
