@@ -183,6 +183,12 @@ TEST_CASE("oscillating plate without artificial stress shows the tensile instabi
 
 // KNOWN FAILURE (may_fail): at H/dx = 10 the period is 0.286 s against 0.2541 s (12.7 % long;
 // 10 % at H/dx = 20): the plate is too soft in bending. Issue 3 stays open on this.
+// Sensitivity at H/dx = 10 (0.4 s, period from the tip's zero crossings): XSPH off 12.3 %;
+// gradient correction off 16.8 %; artificial stress epsilon 0.5 12.6 % (no change from 0.3), 0.1
+// 37.6 % with particles clumping near the root (nearest neighbour 0.76 dx). So epsilon = 0.3 is
+// past the range where it matters. Part of the rest is the clamp: the deflected shape fits the
+// clamped-beam mode with the clamp 2 dx (4 mm) inside the wall layers, worth (L/(L + 4 mm))^2 =
+// 0.96 in frequency, i.e. about 4 % of the 12.6 %.
 TEST_CASE("oscillating plate: period within 5 % of Euler-Bernoulli at H/dx = 10" * doctest::may_fail()) {
     const auto r = test::run_case("configs/verification/oscillating_plate.toml", {{"stages[0].duration", "0.4"}},
                                   "plate-period");
