@@ -1,5 +1,5 @@
 # Thin wrapper: installs missing Debian packages, then configures, builds and runs.
-#   make demo   the default case (an elastic slope settling), results and pictures in runs/demo
+#   make demo   the main job: a 60 degree slope failing under an earthquake, metrics and pictures in runs/demo
 #   make test   the doctest suites through ctest
 #   make bench  throughput benchmark (seisph bench --quick)
 #   make test-sanitize  the fast tests under AddressSanitizer + UBSan (build-asan, gcc)
@@ -35,7 +35,7 @@ test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
 demo: build
-	$(BUILD)/bin/seisph run configs/demo/slope_settle.toml --out runs/demo --force
+	$(BUILD)/bin/seisph run configs/demo/slope_shaken.toml --out runs/demo --force
 
 bench: build
 	$(BUILD)/bin/seisph bench --quick --out runs/bench

@@ -1,5 +1,6 @@
 add_library(seisph-core SHARED
   src/bench.cpp
+  src/checkpoint.cpp
   src/config.cpp
   src/config_reader.cpp
   src/engine.cpp
@@ -16,6 +17,7 @@ add_library(seisph-core SHARED
   src/plot.cpp
   src/post.cpp
   src/registry.cpp
+  src/sweep.cpp
   src/wall.cpp)
 add_library(seisph::core ALIAS seisph-core)
 target_include_directories(seisph-core PUBLIC

@@ -50,7 +50,10 @@ seisph_add_test(plugin_tests SOURCES
 seisph_add_test(verification_tests SOURCES
   verification/test_geostatic.cpp verification/test_elastic_wave.cpp verification/test_soil.cpp
   verification/test_seismic.cpp)
-seisph_add_test(cli_tests SOURCES cli/test_cli.cpp)
+seisph_add_test(cli_tests SOURCES cli/test_cli.cpp cli/test_bench.cpp cli/test_post.cpp)
+# seisph sweep: the quick slope study (about a minute on 2 cores), resume, bad study files.
+seisph_add_test(sweep_tests SOURCES cli/test_sweep.cpp)
+seisph_add_test(robustness_tests SOURCES cli/test_checkpoint.cpp cli/test_stress.cpp)
 
 # The out-of-tree plugin SDK (install, find_package(seisph), seisph_add_plugin, --plugin-path).
 add_test(NAME "sdk: an out-of-tree plugin builds against the installed SDK and runs"

@@ -1,39 +1,49 @@
 // seisph bench (DESIGN.md section 4).
-#include <omp.h>
-#include <unistd.h>
-
-#include <filesystem>
-#include <iostream>
+#include <string>
+#include <vector>
 
 #include "cli.hpp"
 #include "seisph/bench.hpp"
-#include "seisph/case.hpp"
-#include "seisph/engine.hpp"
-#include "seisph/errors.hpp"
-#include "seisph/output.hpp"
 #include "seisph/registry.hpp"
-
-namespace fs = std::filesystem;
 
 namespace seisph::cli {
 namespace {
 
 int cmd_bench(const std::vector<std::string>& args) {
     BenchOptions b;
-    std::string out = "bench";
-    std::vector<int> threads;
+    std::string out = "bench", configs;
+    std::vector<std::string> sets, plugin_paths;
     po::options_description opts("bench");
-    opts.add_options()("quick", po::bool_switch(&b.quick), "few-minute version")("out", po::value(&out), "directory")(
-        "threads", po::value(&threads)->multitoken(), "thread counts");
+    opts.add_options()("quick", po::bool_switch(&b.quick), "few-minute version")(
+        "out", po::value(&out), "output directory (default bench)")(
+        "threads", po::value(&b.threads)->multitoken(),
+        "throughput thread counts (default 1 and all)")(
+        "only", po::value(&b.only)->multitoken(),
+        "parts: throughput[:linear_elastic|:drucker_prager], accuracy[:CASE], tang")(
+        "spacings", po::value(&b.spacings)->multitoken(), "spacings (m) for the accuracy cases")(
+        "sizes", po::value(&b.sizes)->multitoken(), "particle counts for the throughput runs")(
+        "accuracy-threads", po::value(&b.accuracy_threads),
+        "threads of the accuracy runs (default 1; 0 = all)")(
+        "tang-threads", po::value(&b.tang_threads), "threads of the tang run (default 0 = all)")(
+        "tang", po::bool_switch(&b.tang),
+        "also the time to solution of configs/validation/tang_slope_pga.toml")(
+        "configs", po::value(&configs), "the shipped configs/ directory")(
+        "set", po::value(&sets)->composing(), "override KEY=VALUE in every accuracy and tang run")(
+        "plugin-path", po::value(&plugin_paths)->composing(), "plugin directory");
     po::positional_options_description pos;
     parse(args, opts, pos);
     b.out = out;
-    b.threads = threads;
+    b.configs = configs;
+    b.sets = parse_overrides(sets);
     Registry registry;
-    registry.set_search_path({});
+    registry.set_search_path({plugin_paths.begin(), plugin_paths.end()});
     return run_bench(b, registry);
 }
 
 }  // namespace
-SEISPH_COMMAND("bench", 60, "bench [--quick] [--out DIR]            throughput benchmarks", cmd_bench);
+SEISPH_COMMAND(
+    "bench", 60,
+    "bench [--quick] [--out DIR] [--only PART]... [--threads N...] [--tang]\n"
+    "                                         throughput, scaling, accuracy against cost",
+    cmd_bench);
 }  // namespace seisph::cli

@@ -2,12 +2,18 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <sstream>
 
 #include "cli.hpp"
 #include "seisph/bench.hpp"
 #include "seisph/case.hpp"
+#include "seisph/checkpoint.hpp"
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/output.hpp"
@@ -22,53 +28,204 @@ struct Common {
     std::string case_file;
 };
 
+// SIGINT/SIGTERM: the run loop sees the flag between steps, checkpoints and stops. The handler
+// is one-shot (SA_RESETHAND): a second Ctrl-C ends the process at once.
+std::atomic<int> g_signal{0};
+extern "C" void on_stop_signal(int sig) {
+    g_signal.store(sig);
+}
+
+void install_stop_handlers() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+// The writer plus checkpoints: RUN_DIR/checkpoint.bin holds the engine's and the writer's state.
+class CheckpointingWriter final : public RunObserver {
+  public:
+    CheckpointingWriter(RunWriter& w, fs::path file, const Case& cs,
+                        const std::vector<std::uint8_t>* resume_state)
+        : w_(w),
+          file_(std::move(file)),
+          cs_(cs),
+          hash_(case_hash(cs.resolved_toml)),
+          resume_(resume_state) {}
+    void on_start(const Engine& e) override {
+        w_.on_start(e);
+        if (resume_) w_.load_state(*resume_);
+    }
+    void on_monitor_sample(const Engine& e) override { w_.on_monitor_sample(e); }
+    void on_snapshot(const Engine& e) override { w_.on_snapshot(e); }
+    void on_stage_end(const Engine& e, int s) override { w_.on_stage_end(e, s); }
+    void on_progress(const Engine& e, double f) override { w_.on_progress(e, f); }
+    void on_checkpoint(const Engine& e) override {
+        Checkpoint ck;
+        ck.case_hash = hash_;
+        ck.resolved_toml = cs_.resolved_toml;
+        ck.time = e.time();
+        ck.steps = e.stats().steps;
+        e.save_state(ck.engine);
+        w_.save_state(ck.writer);
+        try {
+            write_checkpoint(file_, ck);
+            ++written_;
+        } catch (const std::exception& ex) {
+            // The run goes on; the previous checkpoint, if any, is still whole.
+            std::cerr << "seisph: warning: checkpoint at t = " << e.time()
+                      << " s not written: " << ex.what() << "\n";
+        }
+    }
+    int written() const { return written_; }
+
+  private:
+    RunWriter& w_;
+    fs::path file_;
+    const Case& cs_;
+    std::uint64_t hash_;
+    const std::vector<std::uint8_t>* resume_;
+    int written_ = 0;
+};
+
+std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& x : v) s.append(s.empty() ? "" : ", ").append(x);
+    return s;
+}
+
 int cmd_run(const std::vector<std::string>& args) {
     Common c;
-    std::string out;
+    std::string out, resume;
     int threads = 0;
     bool quiet = false, force = false;
+    std::size_t stop_after = 0, crash_after = 0;
     po::options_description opts("run");
-    opts.add_options()("case", po::value(&c.case_file)->required(), "case file")(
+    opts.add_options()("case", po::value(&c.case_file), "case file")(
         "out", po::value(&out), "output directory (default runs/<case name>)")(
-        "set", po::value(&c.sets)->composing(), "override KEY=VALUE")("threads", po::value(&threads), "threads")(
-        "plugin-path", po::value(&c.plugin_paths)->composing(), "plugin directory")("quiet", po::bool_switch(&quiet),
-                                                                                    "no progress")(
-        "force", po::bool_switch(&force), "overwrite an output directory that holds a finished run");
+        "set", po::value(&c.sets)->composing(), "override KEY=VALUE")(
+        "threads", po::value(&threads), "threads")(
+        "plugin-path", po::value(&c.plugin_paths)->composing(), "plugin directory")(
+        "quiet", po::bool_switch(&quiet), "no progress")(
+        "force", po::bool_switch(&force),
+        "overwrite an output directory that holds a finished run")(
+        "resume", po::value(&resume), "continue the run in RUN_DIR from its checkpoint.bin")(
+        "stop-after-steps", po::value(&stop_after),
+        "testing: act as interrupted after N steps in all")(
+        "crash-after-steps", po::value(&crash_after),
+        "testing: exit at once (no files) after N steps in all");
     po::positional_options_description pos;
     pos.add("case", 1);
     parse(args, opts, pos);
     set_threads(threads);
+    if (c.case_file.empty() && resume.empty())
+        throw InputError(
+            "run: a case file is required (seisph run CASE.toml), or --resume RUN_DIR\n" + usage());
 
     Registry registry;
     registry.set_search_path({c.plugin_paths.begin(), c.plugin_paths.end()});
     for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
-    const Case cs = load_case(c.case_file, parse_overrides(c.sets), registry);
+
+    std::optional<Checkpoint> ck;
+    fs::path dir;
+    bool embedded = false;
+    if (!resume.empty()) {
+        dir = resume;
+        if (!out.empty() && fs::weakly_canonical(out) != fs::weakly_canonical(dir))
+            throw InputError(
+                "--out " + out + " and --resume " + resume +
+                " name different directories; a resumed run writes into its own directory");
+        if (!fs::is_directory(dir))
+            throw InputError("--resume " + resume + ": no such run directory");
+        ck = read_checkpoint(dir / "checkpoint.bin");
+        if (c.case_file.empty()) {
+            c.case_file = (dir / "resolved.toml").string();
+            embedded =
+                !fs::exists(c.case_file);  // a crash before resolved.toml: the checkpoint's copy
+        }
+    }
+    const Case cs = embedded ? parse_case(ck->resolved_toml, (dir / "checkpoint.bin").string(),
+                                          parse_overrides(c.sets), registry)
+                             : load_case(c.case_file, parse_overrides(c.sets), registry);
     for (const auto& w : cs.warnings) std::cerr << "seisph: warning: " << w << "\n";
+    if (ck) {
+        std::vector<std::string> unsafe;
+        for (const auto& k : case_differences(ck->resolved_toml, cs.resolved_toml))
+            if (!safe_resume_change(k, cs.stages.size())) unsafe.push_back(k);
+        if (!unsafe.empty())
+            throw InputError(
+                "--resume " + resume + ": the case differs from the checkpointed run in " +
+                join(unsafe) +
+                "; a resume may change only the end time (the last stage's duration), [output] and "
+                "[post]; start a new run for other changes");
+    }
     Engine engine(cs, registry);  // all validation happens before anything is written
-    const fs::path dir = out.empty() ? fs::path("runs") / cs.name : fs::path(out);
-    if (fs::exists(dir / "summary.json") && !force)
-        throw InputError("--out " + dir.string() +
-                         " already holds a finished run (summary.json); pass --force to overwrite it, or choose "
-                         "another --out");
+    if (ck) engine.load_state(ck->engine);
+    if (!ck) {
+        dir = out.empty() ? fs::path("runs") / cs.name : fs::path(out);
+        if (fs::exists(dir / "summary.json") && !force)
+            throw InputError("--out " + dir.string() +
+                             " already holds a finished run (summary.json); pass --force to "
+                             "overwrite it, or choose "
+                             "another --out");
+    }
     try {
         fs::create_directories(dir);
         write_file_atomic(dir / ".seisph-write-test", "");
         fs::remove(dir / ".seisph-write-test");
     } catch (const std::exception& e) {
-        throw InputError("--out " + dir.string() + ": cannot write there: " + e.what());
+        throw InputError(std::string(ck ? "--resume " : "--out ")
+                             .append(dir.string())
+                             .append(": cannot write there: ")
+                             .append(e.what()));
     }
-    if (!quiet)
+    install_stop_handlers();  // from here on a signal ends the run with a checkpoint
+    if (!ck) {
+        // A checkpoint of an earlier run there must not be resumed into this one.
+        fs::remove(dir / "checkpoint.bin");
+        write_file_atomic(dir / "resolved.toml", cs.resolved_toml);  // for --resume after a crash
+    }
+    if (!quiet) {
         std::cerr << "seisph: " << cs.name << ": " << engine.particles().size() << " particles, "
-                  << omp_get_max_threads() << " threads, " << engine.end_time() << " s simulated -> " << dir.string()
-                  << "\n";
+                  << omp_get_max_threads() << " threads, " << engine.end_time()
+                  << " s simulated -> " << dir.string();
+        if (ck)
+            std::cerr << " (resumed at t = " << engine.time() << " s, step " << engine.stats().steps
+                      << ")";
+        std::cerr << "\n";
+    }
     RunWriter writer(dir, isatty(STDERR_FILENO) != 0, quiet);
+    CheckpointingWriter observer(writer, dir / "checkpoint.bin", cs, ck ? &ck->writer : nullptr);
+    RunControl control;
+    control.stop = &g_signal;
+    control.stop_after_steps = stop_after;
+    if (crash_after > 0)
+        control.after_step = [crash_after](const Engine& e) {
+            if (e.stats().steps >= crash_after) std::_Exit(99);
+        };
+    RunEnd end;
     try {
-        engine.run(writer);
+        end = engine.run(observer, control);
     } catch (const NumericalError& e) {
         writer.finish(engine, "unstable", e.what());
         std::cerr << "seisph: numerical failure: " << e.what() << "\n"
                   << "seisph: the last good state is in " << dir.string() << " (summary.json status \"unstable\")\n";
         return kExitNumerical;
+    }
+    if (end == RunEnd::interrupted) {
+        const int sig = g_signal.load();
+        std::ostringstream why;
+        why << (sig == SIGTERM  ? "SIGTERM"
+                : sig == SIGINT ? "SIGINT"
+                                : "--stop-after-steps")
+            << " at t = " << engine.time() << " s, step " << engine.stats().steps << "; "
+            << (observer.written() > 0 ? "resume with: seisph run --resume " + dir.string()
+                                       : std::string("the checkpoint could not be written"));
+        writer.finish(engine, "interrupted", why.str());
+        std::cerr << "seisph: interrupted: " << why.str() << "\n";
+        return sig == SIGTERM ? 128 + SIGTERM : 128 + SIGINT;
     }
     const Json summary = writer.finish(engine, "ok", "");
     const RunStats& st = engine.stats();
@@ -76,6 +233,9 @@ int cmd_run(const std::vector<std::string>& args) {
               << st.wall_s << " s wall, "
               << (st.wall_s > 0 ? engine.particles().size() * double(st.steps) / st.wall_s / 1e6 : 0.0)
               << " M particle-steps/s on " << omp_get_max_threads() << " threads\n";
+    for (const auto& r : engine.stage_reports())
+        if (r.stopped_at_rest)
+            std::cout << "stage '" << r.name << "' stopped at rest at t = " << r.t_end << " s\n";
     for (const auto& l : writer.verification().lines) std::cout << l << "\n";
     std::cout << "results: " << dir.string() << "/summary.json\n";
     return kExitOk;
@@ -83,6 +243,9 @@ int cmd_run(const std::vector<std::string>& args) {
 
 }  // namespace
 SEISPH_COMMAND("run", 10,
-               "run CASE.toml [--out DIR] [--set KEY=VALUE]... [--threads N] [--plugin-path DIR]... [--quiet] [--force]",
+               "run CASE.toml [--out DIR] [--set KEY=VALUE]... [--threads N] [--plugin-path "
+               "DIR]... [--quiet] [--force]\n"
+               "run --resume RUN_DIR [CASE.toml] [--set KEY=VALUE]...   (continue from "
+               "RUN_DIR/checkpoint.bin)",
                cmd_run);
 }  // namespace seisph::cli

@@ -2,14 +2,19 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "seisph/case.hpp"
 #include "seisph/engine.hpp"
+#include "seisph/errors.hpp"
 #include "seisph/json.hpp"
 #include "seisph/output.hpp"
 #include "seisph/plot.hpp"
@@ -21,95 +26,811 @@ namespace seisph {
 
 namespace {
 
-// The geostatic column of VERIFICATION.md A.1 (10 m high, E = 100 MPa, nu = 0.3) widened to
-// reach the requested particle count, K0-initialised so that it is at rest while timed.
-std::string column_case(double dx, double width) {
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// CPU time of the whole process (all threads): next to the wall time it shows whether a run
+// had its cores on a shared machine (cpu ~ wall x threads) or waited for them.
+double process_cpu_s() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string fmt(const char* f, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+std::string num(double v) {
+    return std::isfinite(v) ? fmt("%.6g", v) : std::string(std::isnan(v) ? "nan" : "inf");
+}
+Json jnum(double v) {
+    return std::isfinite(v) ? Json(v) : Json(nullptr);
+}
+
+std::string load_average() {
+    std::ifstream in("/proc/loadavg");
+    std::string a, b, c;
+    in >> a >> b >> c;
+    return in ? a + " " + b + " " + c : std::string("unknown");
+}
+
+// ------------------------------------------------------------------------------- the CSV
+
+// One table for every part; a part leaves the columns it has no value for empty.
+const std::vector<std::string>& csv_columns() {
+    static const std::vector<std::string> cols = [] {
+        std::vector<std::string> c = {"section",
+                                      "case",
+                                      "model",
+                                      "particles",
+                                      "threads",
+                                      "spacing_m",
+                                      "steps",
+                                      "sim_time_s",
+                                      "wall_s",
+                                      "cpu_s",
+                                      "particle_steps_per_s",
+                                      "per_core",
+                                      "core_ns_per_particle_step",
+                                      "bytes_per_particle",
+                                      "artificial_stress",
+                                      "status",
+                                      "value",
+                                      "reference",
+                                      "error"};
+        for (const char* n : PhaseTimers::names) c.push_back(std::string(n) + "_s");
+        return c;
+    }();
+    return cols;
+}
+
+struct CsvTable {
+    std::vector<std::map<std::string, std::string>> rows;
+    std::string text() const {
+        std::string s;
+        const auto& cols = csv_columns();
+        for (std::size_t k = 0; k < cols.size(); ++k) s.append(k ? "," : "").append(cols[k]);
+        s += "\n";
+        for (const auto& r : rows) {
+            for (std::size_t k = 0; k < cols.size(); ++k) {
+                const auto it = r.find(cols[k]);
+                s.append(k ? "," : "").append(it == r.end() ? "" : it->second);
+            }
+            s += "\n";
+        }
+        return s;
+    }
+};
+
+void put_timers(std::map<std::string, std::string>& row, Json& j, const PhaseTimers& t) {
+    for (int k = 0; k < PhaseTimers::count; ++k) {
+        row[std::string(PhaseTimers::names[k]) + "_s"] = fmt("%.4f", t.seconds[k]);
+        j["timers_s"][PhaseTimers::names[k]] = t.seconds[k];
+    }
+}
+
+// ------------------------------------------------------------------------- throughput
+
+// The geostatic column of VERIFICATION.md A.1 (10 m high, E = 100 MPa, nu = 0.3, h = 1.2 dx)
+// widened to reach the requested particle count, K0-initialised so that it is at rest while
+// timed. Drucker-Prager: phi = 35 deg (the K0 state of nu = 0.3 is elastic for phi >~ 32 deg,
+// VERIFICATION.md A.1 pitfall) with c = 10 kPa: a cohesive soil declares the tensile
+// instability, so the artificial stress is on ("auto").
+std::string column_case(const std::string& model, double dx, double width) {
     std::ostringstream os;
+    os.precision(10);
     os << "[case]\nname = \"bench_column\"\n[discretisation]\nspacing = " << dx
-       << "\nh_factor = 1.2\n[materials.soil]\nmodel = \"linear_elastic\"\ndensity = 2000.0\n"
-          "young_modulus = 1.0e8\npoisson_ratio = 0.3\n[bodies.column]\nmaterial = \"soil\"\nmin = [0.0, 0.0]\nmax = ["
-       << width << ", 10.0]\n[boundaries.box]\ntype = \"rigid_wall\"\nslip = \"free_slip\"\n"
+       << "\nh_factor = 1.2\n[materials.soil]\nmodel = \"" << model
+       << "\"\ndensity = 2000.0\nyoung_modulus = 1.0e8\npoisson_ratio = 0.3\n";
+    if (model == "drucker_prager")
+        os << "friction_angle = 35.0\ncohesion = 1.0e4\ndilatancy_angle = 0.0\nfit = "
+              "\"plane_strain\"\n";
+    os << "[bodies.column]\nmaterial = \"soil\"\nmin = [0.0, 0.0]\nmax = [" << width
+       << ", 10.0]\n[boundaries.box]\ntype = \"rigid_wall\"\nslip = \"free_slip\"\n"
           "[initial]\nstress = \"k0\"\n[[stages]]\nduration = 1.0\ndamping = \"critical\"\n"
           "[output]\nparticles_csv = false\n";
     return os.str();
 }
 
+struct ThroughputResult {
+    std::string model;
+    double target = 0, particles = 0, dx = 0;
+    int threads = 1, steps = 0;
+    double wall = 0, cpu = 0, pss = 0, sim_time = 0, setup_s = 0;
+    std::size_t bpp = 0, rebuilds = 0;
+    bool art_stress = false;
+    PhaseTimers timers;
+};
+
+ThroughputResult time_column(const std::string& model, double n_target, int threads, bool quick,
+                             Registry& registry) {
+    // About 200 rows over the 10 m height at 10^4, 400 at 10^5, 1000 at 10^6; the width
+    // makes up the count (at least 5 columns).
+    const double dx = n_target <= 2e4 ? 0.05 : (n_target <= 2e5 ? 0.025 : 0.01);
+    const double cols = std::max(5.0, std::round(n_target * dx / 10.0));
+    const Case c = parse_case(column_case(model, dx, cols * dx), "bench_column.toml", {}, registry);
+    omp_set_num_threads(threads);
+    const auto t0 = Clock::now();
+    Engine e(c, registry);
+    e.begin_stage(0);
+    for (int k = 0; k < 5; ++k) e.step();  // warm caches and page in the lists
+    ThroughputResult r;
+    r.setup_s = seconds_since(t0);
+    const RunStats before = e.stats();
+    const double t_before = e.time();
+    r.particles = static_cast<double>(e.particles().size());
+    // A budget of particle-steps per measurement (~1-2 s at 2 M/s in --quick, ~10x more
+    // otherwise), cut short after a wall-time limit, at no fewer than 5 steps: on a busy
+    // machine an oversubscribed multi-thread run can be 10x slower than on an idle one.
+    const double budget = quick ? 3e6 : 3e7, wall_limit = quick ? 3.0 : 30.0;
+    const int max_steps = static_cast<int>(
+        std::clamp(budget / r.particles, quick ? 10.0 : 20.0, quick ? 300.0 : 1000.0));
+    const auto t1 = Clock::now();
+    const double c1 = process_cpu_s();
+    for (r.steps = 0; r.steps < max_steps && (r.steps < 5 || seconds_since(t1) < wall_limit);
+         ++r.steps)
+        e.step();
+    r.wall = seconds_since(t1);
+    r.cpu = process_cpu_s() - c1;
+    r.model = model, r.target = n_target, r.dx = dx, r.threads = threads;
+    r.pss = r.particles * r.steps / r.wall;
+    r.bpp = e.bytes() / e.particles().size();
+    r.art_stress = e.artificial_stress_on();
+    r.sim_time = e.time() - t_before;
+    r.rebuilds = e.stats().neighbour_rebuilds - before.neighbour_rebuilds;
+    for (int k = 0; k < PhaseTimers::count; ++k)
+        r.timers.seconds[k] = e.stats().timers.seconds[k] - before.timers.seconds[k];
+    return r;
+}
+
+// --------------------------------------------------------------------------- accuracy
+
+struct CaseRun {
+    std::string status = "ok", diagnosis;
+    double setup_s = 0, run_s = 0, cpu_s = 0;
+    std::size_t particles = 0, soil = 0, bpp = 0;
+    RunStats stats;
+    Json summary;
+    VerificationResult verification;
+    int threads = 1;
+    bool art_stress = false;
+    std::string model;  ///< the materials' default models, joined with '+'
+};
+
+// The same path as `seisph run`: load the case with overrides, build the engine, run it
+// under a RunWriter (monitors, final state, summary.json in dir), verify. Wall time = engine
+// construction + run; the final files and the verification are not counted.
+CaseRun run_case_in_process(const fs::path& config, const std::vector<Override>& overrides,
+                            const fs::path& dir, Registry& registry) {
+    const Case c = load_case(config, overrides, registry);
+    CaseRun r;
+    r.threads = omp_get_max_threads();
+    for (const auto& m : c.materials)
+        if (r.model.find(m.model) == std::string::npos)
+            r.model.append(r.model.empty() ? "" : "+").append(m.model);
+    const auto t0 = Clock::now();
+    const double c0 = process_cpu_s();
+    Engine e(c, registry);
+    r.setup_s = seconds_since(t0);
+    fs::create_directories(dir);
+    RunWriter w(dir, false, true);
+    const auto t1 = Clock::now();
+    try {
+        e.run(w);
+    } catch (const NumericalError& ex) {
+        r.status = "unstable";
+        r.diagnosis = ex.what();
+    }
+    r.run_s = seconds_since(t1);
+    r.cpu_s = process_cpu_s() - c0;
+    r.summary = w.finish(e, r.status, r.diagnosis);
+    r.verification = w.verification();
+    r.stats = e.stats();
+    r.particles = e.particles().size();
+    r.soil = e.count(Kind::soil);
+    r.bpp = e.bytes() / std::max<std::size_t>(1, e.particles().size());
+    r.art_stress = e.artificial_stress_on();
+    return r;
+}
+
+struct Measure {
+    double value = NAN, reference = NAN, error = NAN;
+};
+
+double number_or_nan(const std::map<std::string, double>& m, const std::string& k) {
+    const auto it = m.find(k);
+    return it == m.end() ? NAN : it->second;
+}
+
+struct AccuracyCase {
+    std::string key, config, error_text, value_text;
+    std::vector<double> quick, full;  // spacings, coarse to fine
+    std::vector<Override> fixed;      // applied to every resolution
+    Measure (*measure)(const CaseRun&);
+};
+
+// Bui et al. (2008) run-out: VERIFICATION.md B.8 gives the experimental band 0.32 m (Lube 2005)
+// to 0.38 m (Lajeunesse 2005). The reference is its middle, 0.35 m; the band's half width
+// (8.6 %) is the uncertainty of that reference.
+constexpr double kBuiRunoutLo = 0.32, kBuiRunoutHi = 0.38,
+                 kBuiRunout = 0.5 * (kBuiRunoutLo + kBuiRunoutHi);
+
+const std::vector<AccuracyCase>& accuracy_cases() {
+    // Snapshots off (the final state is still written), no particle CSV: the output phase
+    // should not dominate the small runs.
+    static const std::vector<Override> quiet = {{"output.snapshot_interval", "0.0"},
+                                                {"output.particles_csv", "false"}};
+    static const std::vector<AccuracyCase> cases = {
+        {"geostatic",
+         "verification/geostatic.toml",
+         "largest of the sxx, syy, szz L2 errors over the interior against sigma_yy = -rho g (H - "
+         "y), "
+         "sigma_xx = sigma_zz = K0 sigma_yy (VERIFICATION.md A.1)",
+         "largest component L2 error",
+         // H/dx = 80, 100, 120 (coarser leaves no interior particle in the 1 m wide column)
+         {0.125, 0.1, 1.0 / 12},
+         {0.125, 0.1, 1.0 / 12, 0.0625, 0.05, 0.03125},
+         quiet,
+         [](const CaseRun& r) {
+             Measure m;
+             m.reference = 0;
+             m.value = std::max({number_or_nan(r.verification.numbers, "sxx_l2_error"),
+                                 number_or_nan(r.verification.numbers, "syy_l2_error"),
+                                 number_or_nan(r.verification.numbers, "szz_l2_error")});
+             for (const char* k : {"sxx_l2_error", "syy_l2_error", "szz_l2_error"})
+                 if (!std::isfinite(number_or_nan(r.verification.numbers, k))) m.value = NAN;
+             m.error = m.value;
+             return m;
+         }},
+        {"shear_column",
+         "verification/shear_column.toml",
+         "|A - 1/cos(omega H/Vs)| / (1/cos(omega H/Vs)), A the surface/base velocity amplitude "
+         "over "
+         "t = 5-10 s at f1/2 (reference 1.4142, VERIFICATION.md A.3)",
+         "surface/base amplitude ratio",
+         {2.0, 1.0, 0.5},
+         {2.0, 1.0, 0.5, 0.25},
+         quiet,
+         [](const CaseRun& r) {
+             return Measure{number_or_nan(r.verification.numbers, "ratio"),
+                            number_or_nan(r.verification.numbers, "reference"),
+                            number_or_nan(r.verification.numbers, "relative_error")};
+         }},
+        {"bui_collapse",
+         "validation/bui2008_collapse.toml",
+         "|run-out - 0.35 m| / 0.35 m: 0.35 m is the middle of the experimental band 0.32 m (Lube "
+         "2005) - 0.38 m (Lajeunesse 2005), VERIFICATION.md B.8; errors under 8.6 % lie inside the "
+         "band",
+         "run-out (m)",
+         // 0.1 m x 0.2 m column: spacings that divide both
+         {0.01, 1.0 / 150, 0.005},
+         {0.01, 1.0 / 150, 0.005, 1.0 / 300, 0.0025, 0.002},
+         quiet,
+         [](const CaseRun& r) {
+             Measure m;
+             const Json* j = r.summary.find("runout_m");
+             m.value = j ? j->number() : NAN;
+             m.reference = kBuiRunout;
+             m.error = std::abs(m.value - kBuiRunout) / kBuiRunout;
+             return m;
+         }},
+        {"oscillating_plate",
+         "verification/oscillating_plate.toml",
+         "|T - T_EB| / T_EB, T the period of the tip's vertical velocity, T_EB = 0.2541 s "
+         "(Euler-Bernoulli, VERIFICATION.md A.5)",
+         "period (s)",
+         // H/dx = 4, 5, 6 (quick); up to 10 (the shipped resolution)
+         {0.005, 0.004, 0.02 / 6},
+         {0.005, 0.004, 0.02 / 6, 0.0025, 0.002},
+         quiet,
+         [](const CaseRun& r) {
+             return Measure{number_or_nan(r.verification.numbers, "period_s"),
+                            number_or_nan(r.verification.numbers, "reference_s"),
+                            number_or_nan(r.verification.numbers, "relative_error")};
+         }},
+    };
+    return cases;
+}
+
+// ------------------------------------------------------------------------------ helpers
+
+fs::path find_configs(const fs::path& given) {
+    auto ok = [](const fs::path& d) { return fs::exists(d / "verification" / "geostatic.toml"); };
+    if (!given.empty()) {
+        if (!ok(given))
+            throw InputError(
+                "--configs " + given.string() +
+                ": not the shipped configs directory (no verification/geostatic.toml in it)");
+        return given;
+    }
+    std::vector<fs::path> tries = {fs::current_path() / "configs"};
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        tries.push_back(exe.parent_path().parent_path().parent_path() /
+                        "configs");  // build/bin/seisph
+        tries.push_back(exe.parent_path().parent_path() / "share" / "seisph" / "configs");
+    }
+    for (const auto& d : tries)
+        if (ok(d)) return d;
+    std::string msg = "bench: cannot find the shipped configs directory (tried";
+    for (const auto& d : tries) msg.append(" ").append(d.string());
+    throw InputError(msg + "); pass --configs DIR (the repository's configs/)");
+}
+
+std::string spacing_text(double dx) {
+    return fmt("%.10g", dx);
+}
+
 }  // namespace
 
+const std::vector<std::string>& bench_parts() {
+    static const std::vector<std::string> parts = [] {
+        std::vector<std::string> p = {"throughput", "throughput:linear_elastic",
+                                      "throughput:drucker_prager", "accuracy"};
+        for (const auto& c : accuracy_cases()) p.push_back("accuracy:" + c.key);
+        p.push_back("tang");
+        return p;
+    }();
+    return parts;
+}
+
+ConvergenceOrder convergence_order(const std::vector<double>& spacing,
+                                   const std::vector<double>& error) {
+    ConvergenceOrder o;
+    auto usable = [&](std::size_t k) {
+        return k < error.size() && k < spacing.size() && std::isfinite(error[k]) && error[k] > 0 &&
+               spacing[k] > 0;
+    };
+    const std::size_t n = std::min(spacing.size(), error.size());
+    for (std::size_t k = 1; k < n; ++k)
+        o.successive.push_back(usable(k - 1) && usable(k) && spacing[k] != spacing[k - 1]
+                                   ? std::log(error[k - 1] / error[k]) /
+                                         std::log(spacing[k - 1] / spacing[k])
+                                   : NAN);
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int m = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        if (!usable(k)) continue;
+        const double x = std::log(spacing[k]), y = std::log(error[k]);
+        sx += x, sy += y, sxx += x * x, sxy += x * y, ++m;
+    }
+    const double den = m * sxx - sx * sx;
+    o.fit = m >= 2 && den > 0 ? (m * sxy - sx * sy) / den : NAN;
+    return o;
+}
+
 int run_bench(const BenchOptions& opt, Registry& registry) {
-    fs::create_directories(opt.out);
+    const auto bench_t0 = Clock::now();
+    // ---- what to run (all checks before anything runs)
+    bool run_model[2] = {false, false};  // linear_elastic, drucker_prager
+    std::vector<bool> run_acc(accuracy_cases().size(), false);
+    bool run_tang = opt.tang;
+    if (opt.only.empty()) {
+        run_model[0] = run_model[1] = true;
+        run_acc.assign(run_acc.size(), true);
+    }
+    for (const auto& p : opt.only) {
+        if (std::find(bench_parts().begin(), bench_parts().end(), p) == bench_parts().end()) {
+            std::string valid;
+            for (const auto& q : bench_parts()) valid.append(valid.empty() ? "" : ", ").append(q);
+            throw InputError("--only " + p + ": not a part of the benchmark; valid: " + valid);
+        }
+        if (p == "throughput") run_model[0] = run_model[1] = true;
+        if (p == "throughput:linear_elastic") run_model[0] = true;
+        if (p == "throughput:drucker_prager") run_model[1] = true;
+        if (p == "accuracy") run_acc.assign(run_acc.size(), true);
+        for (std::size_t k = 0; k < accuracy_cases().size(); ++k)
+            if (p == "accuracy:" + accuracy_cases()[k].key) run_acc[k] = true;
+        if (p == "tang") run_tang = true;
+    }
     std::vector<int> threads = opt.threads;
+    for (int t : threads)
+        if (t < 1)
+            throw InputError("--threads " + std::to_string(t) + ": thread counts must be >= 1");
     if (threads.empty()) {
         threads.push_back(1);
         if (omp_get_num_procs() > 1) threads.push_back(omp_get_num_procs());
     }
-    const std::vector<double> sizes = opt.quick ? std::vector<double>{1e4, 1e5} : std::vector<double>{1e4, 1e5, 1e6};
-    std::string csv = "case,model,particles,threads,steps,wall_s,particle_steps_per_s,per_core,bytes_per_particle";
-    for (const char* n : PhaseTimers::names) csv += std::string(",") + n + "_s";
-    csv += "\n";
-    Json results;
-    std::vector<plot::Series> series(threads.size());
-    for (std::size_t t = 0; t < threads.size(); ++t) series[t].label = std::to_string(threads[t]) + " thread(s)", series[t].markers = true;
+    std::sort(threads.begin(), threads.end());
+    threads.erase(std::unique(threads.begin(), threads.end()), threads.end());
+    for (double s : opt.spacings)
+        if (!(s > 0) || !std::isfinite(s))
+            throw InputError("--spacings " + num(s) + ": spacings must be positive (m)");
+    for (double s : opt.sizes)
+        if (!(s >= 100) || !(s <= 1e8))
+            throw InputError("--sizes " + num(s) + ": particle counts must be in [100, 1e8]");
+    if (opt.tang_threads < 0)
+        throw InputError("--tang-threads " + std::to_string(opt.tang_threads) +
+                         ": must be >= 1 (0 = all cores)");
+    if (opt.accuracy_threads < 0)
+        throw InputError("--accuracy-threads " + std::to_string(opt.accuracy_threads) +
+                         ": must be >= 1 (0 = all cores)");
+    const bool any_case =
+        run_tang || std::find(run_acc.begin(), run_acc.end(), true) != run_acc.end();
+    const fs::path configs = any_case ? find_configs(opt.configs) : fs::path();
+    const int case_threads = opt.accuracy_threads > 0 ? opt.accuracy_threads : omp_get_num_procs();
 
-    for (double n_target : sizes) {
-        // n = (10 / dx) * (width / dx): pick dx for about 40 columns per 10 m height and up.
-        const double dx = n_target <= 1e4 ? 0.05 : (n_target <= 1e5 ? 0.025 : 0.01);
-        const double width = std::max(1.0, std::round(n_target * dx * dx / 10.0 / dx) * dx);
-        const Case c = parse_case(column_case(dx, width), "bench_column.toml", {}, registry);
-        for (std::size_t ti = 0; ti < threads.size(); ++ti) {
-            omp_set_num_threads(threads[ti]);
-            Engine e(c, registry);
-            e.begin_stage(0);
-            for (int k = 0; k < 5; ++k) e.step();  // warm caches and page in the lists
-            const RunStats before = e.stats();
-            const int steps = opt.quick ? (n_target > 5e4 ? 60 : 300) : (n_target > 5e5 ? 40 : 300);
-            const auto t0 = std::chrono::steady_clock::now();
-            for (int k = 0; k < steps; ++k) e.step();
-            const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            const double n = static_cast<double>(e.particles().size());
-            const double pss = n * steps / wall;
-            const std::size_t bpp = e.bytes() / e.particles().size();
-            char line[400];
-            std::snprintf(line, sizeof line, "geostatic_column,linear_elastic,%.0f,%d,%d,%.4f,%.4g,%.4g,%zu", n,
-                          threads[ti], steps, wall, pss, pss / threads[ti], bpp);
-            csv += line;
-            Json r = Json::object();
-            r["case"] = "geostatic_column";
-            r["model"] = "linear_elastic";
-            r["particles"] = n;
-            r["threads"] = threads[ti];
-            r["steps"] = steps;
-            r["wall_s"] = wall;
-            r["particle_steps_per_s"] = pss;
-            r["particle_steps_per_s_per_core"] = pss / threads[ti];
-            r["bytes_per_particle"] = bpp;
-            for (int k = 0; k < PhaseTimers::count; ++k) {
-                const double s = e.stats().timers.seconds[k] - before.timers.seconds[k];
-                std::snprintf(line, sizeof line, ",%.4f", s);
-                csv += line;
-                r["timers"][PhaseTimers::names[k]] = s;
+    fs::create_directories(opt.out);
+    const std::string load0 = load_average();
+    std::printf(
+        "bench: %s, %d cores, load average at start %s (timings on a shared machine are noisy)\n",
+        opt.quick ? "quick" : "full", omp_get_num_procs(), load0.c_str());
+    double load1 = 0;
+    std::sscanf(load0.c_str(), "%lf", &load1);
+    const bool loaded = load1 > 0.5 * omp_get_num_procs();
+    if (loaded)
+        std::printf(
+            "bench: warning: the machine is busy (load %.1f on %d cores): timings, multi-thread "
+            "ones above "
+            "all, measure the sharing as much as the code; cpu_s next to wall_s shows how much CPU "
+            "each run got\n",
+            load1, omp_get_num_procs());
+    std::fflush(stdout);
+    CsvTable csv;
+    Json doc = Json::object();
+    doc["quick"] = opt.quick;
+    doc["cores"] = omp_get_num_procs();
+    doc["load_average_start"] = load0;
+    doc["machine_busy_at_start"] = loaded;
+    std::vector<std::string> pngs;
+
+    // ---- throughput and scaling
+    const char* model_names[2] = {"linear_elastic", "drucker_prager"};
+    const std::vector<double> sizes =
+        !opt.sizes.empty() ? opt.sizes : std::vector<double>{1e4, 1e5, 1e6};
+    std::vector<ThroughputResult> tput;
+    if (run_model[0] || run_model[1]) {
+        Json rows = Json::Array{};
+        for (int m = 0; m < 2; ++m) {
+            if (!run_model[m]) continue;
+            for (double n_target : sizes)
+                for (int t : threads) {
+                    const ThroughputResult r =
+                        time_column(model_names[m], n_target, t, opt.quick, registry);
+                    tput.push_back(r);
+                    std::map<std::string, std::string> row;
+                    row["section"] = "throughput";
+                    row["case"] = "geostatic_column";
+                    row["model"] = r.model;
+                    row["particles"] = fmt("%.0f", r.particles);
+                    row["threads"] = std::to_string(t);
+                    row["spacing_m"] = spacing_text(r.dx);
+                    row["steps"] = std::to_string(r.steps);
+                    row["sim_time_s"] = num(r.sim_time);
+                    row["wall_s"] = fmt("%.4f", r.wall);
+                    row["cpu_s"] = fmt("%.4f", r.cpu);
+                    row["particle_steps_per_s"] = num(r.pss);
+                    row["particle_steps_per_cpu_s"] = num(r.particles * r.steps / r.cpu);
+                    row["per_core"] = num(r.pss / t);
+                    row["core_ns_per_particle_step"] = num(1e9 * t / r.pss);
+                    row["bytes_per_particle"] = std::to_string(r.bpp);
+                    row["artificial_stress"] = r.art_stress ? "on" : "off";
+                    row["status"] = "ok";
+                    Json j = Json::object();
+                    j["case"] = "geostatic_column";
+                    j["model"] = r.model;
+                    j["particles"] = r.particles;
+                    j["threads"] = t;
+                    j["spacing_m"] = r.dx;
+                    j["h_over_dx"] = 1.2;
+                    j["artificial_stress"] = r.art_stress;
+                    j["steps"] = r.steps;
+                    j["wall_s"] = r.wall;
+                    j["cpu_s"] = r.cpu;
+                    j["setup_and_warm_up_s"] = r.setup_s;
+                    j["particle_steps_per_s"] = r.pss;
+                    j["particle_steps_per_s_per_core"] = r.pss / t;
+                    // CPU time includes OpenMP spin-waiting: a fair figure on one thread only
+                    j["particle_steps_per_cpu_s"] = r.particles * r.steps / r.cpu;
+                    j["core_ns_per_particle_step"] = 1e9 * t / r.pss;
+                    j["bytes_per_particle"] = r.bpp;
+                    j["neighbour_rebuilds"] = r.rebuilds;
+                    put_timers(row, j, r.timers);
+                    csv.rows.push_back(row);
+                    rows.push_back(j);
+                    std::printf(
+                        "bench: throughput %-14s %8.0f particles, %d thread(s): %6.3f M "
+                        "particle-steps/s "
+                        "(%5.3f M per core; %5.3f M per CPU-second), %zu B/particle%s\n",
+                        r.model.c_str(), r.particles, t, r.pss / 1e6, r.pss / t / 1e6,
+                        r.particles * r.steps / r.cpu / 1e6, r.bpp,
+                        r.art_stress ? ", artificial stress on" : "");
+                    std::fflush(stdout);
+                }
+        }
+        doc["throughput"] = rows;
+
+        // Plots: per-core throughput and core-time per particle-step against N; speed-up.
+        std::vector<plot::Series> per_core, cost, speedup;
+        Json scaling = Json::object();
+        for (int m = 0; m < 2; ++m) {
+            if (!run_model[m]) continue;
+            Json sm = Json::object();
+            for (int t : threads) {
+                plot::Series a, b;
+                a.label = b.label =
+                    std::string(model_names[m]) + ", " + std::to_string(t) + " thread(s)";
+                a.markers = b.markers = true;
+                for (const auto& r : tput)
+                    if (r.model == model_names[m] && r.threads == t) {
+                        a.x.push_back(r.particles), a.y.push_back(r.pss / t / 1e6);
+                        b.x.push_back(r.particles), b.y.push_back(1e9 * t / r.pss);
+                    }
+                if (b.y.size() >= 2) {
+                    Json c = Json::object();
+                    c["threads"] = t;
+                    c["particles_smallest"] = b.x.front();
+                    c["particles_largest"] = b.x.back();
+                    c["core_ns_per_particle_step_smallest"] = b.y.front();
+                    c["core_ns_per_particle_step_largest"] = b.y.back();
+                    c["cost_ratio_largest_to_smallest"] = b.y.back() / b.y.front();
+                    sm["cost_against_particles"].push_back(c);
+                    std::printf(
+                        "bench: scaling %-14s %d thread(s): cost per particle-step at %.0f "
+                        "particles / at %.0f = %.3f\n",
+                        model_names[m], t, b.x.back(), b.x.front(), b.y.back() / b.y.front());
+                }
+                per_core.push_back(a);
+                cost.push_back(b);
             }
-            csv += "\n";
-            results.push_back(r);
-            series[ti].x.push_back(n);
-            series[ti].y.push_back(pss / threads[ti] / 1e6);
-            std::printf("bench: %8.0f particles, %d thread(s): %6.3f M particle-steps/s (%5.3f M per core), %zu B/particle\n",
-                        n, threads[ti], pss / 1e6, pss / threads[ti] / 1e6, bpp);
-            std::fflush(stdout);
+            // speed-up against threads, per size, relative to the fewest threads measured
+            for (double n_target : sizes) {
+                plot::Series s;
+                s.markers = true;
+                const ThroughputResult* base = nullptr;
+                for (const auto& r : tput)
+                    if (r.model == model_names[m] && r.target == n_target) {
+                        if (!base) base = &r;
+                        s.x.push_back(r.threads);
+                        s.y.push_back(r.pss / base->pss * base->threads);
+                        s.label = std::string(model_names[m]) + ", " + fmt("%.0f", r.particles) +
+                                  " particles";
+                        if (r.threads != base->threads) {
+                            Json j = Json::object();
+                            j["particles"] = r.particles;
+                            j["threads"] = r.threads;
+                            j["speed_up"] = r.pss / base->pss * base->threads;
+                            j["parallel_efficiency"] =
+                                r.pss / base->pss * base->threads / r.threads;
+                            sm["speed_up_against_threads"].push_back(j);
+                            std::printf(
+                                "bench: scaling %-14s %8.0f particles: speed-up %.2f on %d threads "
+                                "(efficiency %.0f %%)\n",
+                                model_names[m], r.particles, r.pss / base->pss * base->threads,
+                                r.threads, 100 * r.pss / base->pss * base->threads / r.threads);
+                        }
+                    }
+                if (s.x.size() >= 2) speedup.push_back(s);
+            }
+            scaling[model_names[m]] = sm;
+        }
+        doc["scaling"] = scaling;
+        plot::LineSpec ls;
+        ls.title = "Throughput, geostatic column (K0 state), 2D, h = 1.2 dx";
+        ls.x_label = "particles";
+        ls.y_label = "M particle-steps/s per core";
+        ls.log_x = true;
+        plot::line_png((opt.out / "throughput.png").string(), per_core, ls);
+        ls.title = "Cost per particle-step against N (flat = linear scaling)";
+        ls.y_label = "core-ns per particle-step";
+        ls.log_y = true;
+        plot::line_png((opt.out / "scaling_particles.png").string(), cost, ls);
+        pngs.insert(pngs.end(), {"throughput.png", "scaling_particles.png"});
+        if (!speedup.empty()) {
+            plot::Series ideal;
+            ideal.label = "ideal";
+            ideal.colour = {150, 150, 150};
+            for (int t : threads) ideal.x.push_back(t), ideal.y.push_back(t);
+            speedup.push_back(ideal);
+            ls.title = "Speed-up against threads";
+            ls.x_label = "threads";
+            ls.y_label = "speed-up";
+            ls.log_x = ls.log_y = false;
+            plot::line_png((opt.out / "scaling_threads.png").string(), speedup, ls);
+            pngs.push_back("scaling_threads.png");
         }
     }
-    write_file_atomic(opt.out / "bench.csv", csv);
-    Json doc = Json::object();
-    doc["throughput"] = results;
+
+    // ---- accuracy against cost
+    omp_set_num_threads(case_threads);
+    Json acc = Json::object();
+    std::vector<plot::Series> all_acc;
+    std::vector<std::vector<double>> acc_dx;
+    for (std::size_t ci = 0; ci < accuracy_cases().size(); ++ci) {
+        if (!run_acc[ci]) continue;
+        const AccuracyCase& ac = accuracy_cases()[ci];
+        const std::vector<double>& dxs =
+            !opt.spacings.empty() ? opt.spacings : (opt.quick ? ac.quick : ac.full);
+        Json jc = Json::object();
+        jc["config"] = "configs/" + ac.config;
+        jc["error_measure"] = ac.error_text;
+        jc["value"] = ac.value_text;
+        jc["threads"] = case_threads;
+        if (ac.key == "bui_collapse") {
+            jc["reference_band_m"] = Json(Json::Array{kBuiRunoutLo, kBuiRunoutHi});
+            jc["reference_m"] = kBuiRunout;
+        }
+        std::vector<double> errs, walls;
+        plot::Series s;
+        s.label = ac.key;
+        s.markers = true;
+        for (double dx : dxs) {
+            std::vector<Override> ov = ac.fixed;
+            ov.push_back({"discretisation.spacing", spacing_text(dx)});
+            ov.insert(ov.end(), opt.sets.begin(), opt.sets.end());
+            const fs::path dir = opt.out / "runs" / (ac.key + "_dx" + spacing_text(dx));
+            const CaseRun r = run_case_in_process(configs / ac.config, ov, dir, registry);
+            const Measure me = r.status == "ok" ? ac.measure(r) : Measure{};
+            const double wall = r.setup_s + r.run_s;
+            errs.push_back(me.error);
+            walls.push_back(wall);
+            s.x.push_back(wall);
+            s.y.push_back(me.error);
+            std::map<std::string, std::string> row;
+            row["section"] = "accuracy";
+            row["case"] = ac.key;
+            row["model"] = r.model;
+            row["particles"] = std::to_string(r.particles);
+            row["threads"] = std::to_string(r.threads);
+            row["spacing_m"] = spacing_text(dx);
+            row["steps"] = std::to_string(r.stats.steps);
+            row["sim_time_s"] = num(r.stats.sim_time);
+            row["wall_s"] = fmt("%.4f", wall);
+            row["cpu_s"] = fmt("%.4f", r.cpu_s);
+            const double pss =
+                r.run_s > 0 ? r.particles * static_cast<double>(r.stats.steps) / r.run_s : NAN;
+            row["particle_steps_per_s"] = num(pss);
+            row["per_core"] = num(pss / r.threads);
+            row["core_ns_per_particle_step"] = num(1e9 * r.threads / pss);
+            row["bytes_per_particle"] = std::to_string(r.bpp);
+            row["artificial_stress"] = r.art_stress ? "on" : "off";
+            row["status"] = r.status;
+            row["value"] = num(me.value);
+            row["reference"] = num(me.reference);
+            row["error"] = num(me.error);
+            Json j = Json::object();
+            j["spacing_m"] = dx;
+            j["model"] = r.model;
+            j["particles"] = r.particles;
+            j["soil_particles"] = r.soil;
+            j["steps"] = r.stats.steps;
+            j["sim_time_s"] = r.stats.sim_time;
+            j["wall_s"] = wall;
+            j["cpu_s"] = r.cpu_s;
+            j["setup_s"] = r.setup_s;
+            j["run_s"] = r.run_s;
+            j["particle_steps_per_s"] = jnum(pss);
+            j["status"] = r.status;
+            if (!r.diagnosis.empty()) j["diagnosis"] = r.diagnosis;
+            j["value"] = jnum(me.value);
+            j["reference"] = jnum(me.reference);
+            j["error"] = jnum(me.error);
+            if (ac.key == "bui_collapse")
+                j["inside_band"] = me.value >= kBuiRunoutLo && me.value <= kBuiRunoutHi;
+            if (ac.key == "geostatic")
+                for (const char* k : {"sxx_l2_error", "syy_l2_error", "szz_l2_error"})
+                    j[k] = jnum(number_or_nan(r.verification.numbers, k));
+            j["run_dir"] = dir.string();
+            put_timers(row, j, r.stats.timers);
+            csv.rows.push_back(row);
+            jc["runs"].push_back(j);
+            std::printf(
+                "bench: accuracy %-17s dx = %-10s %7zu particles, %7zu steps, %8.2f s: %s %s, "
+                "error %s%s\n",
+                ac.key.c_str(), spacing_text(dx).c_str(), r.particles, r.stats.steps, wall,
+                ac.value_text.c_str(), num(me.value).c_str(), num(me.error).c_str(),
+                r.status == "ok" ? "" : (" (" + r.status + ")").c_str());
+            std::fflush(stdout);
+        }
+        const ConvergenceOrder o = convergence_order(dxs, errs);
+        Json succ = Json::Array{};
+        for (double p : o.successive) succ.push_back(jnum(p));
+        jc["order_successive"] = succ;
+        jc["order_fit"] = jnum(o.fit);
+        std::string succ_text;
+        for (double p : o.successive)
+            succ_text.append(succ_text.empty() ? "" : ", ").append(fmt("%.2f", p));
+        std::printf(
+            "bench: accuracy %-17s observed order (slope of log error against log dx): %s between "
+            "successive "
+            "spacings, %s least-squares\n",
+            ac.key.c_str(), succ_text.c_str(), fmt("%.2f", o.fit).c_str());
+        acc[ac.key] = jc;
+        plot::LineSpec ls;
+        ls.title = ac.key + ": error against wall time (" + std::to_string(case_threads) +
+                   " thread(s)); order " + fmt("%.2f", o.fit);
+        ls.x_label = "wall time (s)";
+        ls.y_label = "relative error";
+        ls.log_x = ls.log_y = true;
+        plot::line_png((opt.out / ("accuracy_" + ac.key + ".png")).string(), {s}, ls);
+        pngs.push_back("accuracy_" + ac.key + ".png");
+        all_acc.push_back(s);
+        acc_dx.push_back(dxs);
+    }
+    if (!all_acc.empty()) {
+        doc["accuracy"] = acc;
+        plot::LineSpec ls;
+        ls.title = "Error against wall time, " + std::to_string(case_threads) + " thread(s)";
+        ls.x_label = "wall time (s)";
+        ls.y_label = "relative error";
+        ls.log_x = ls.log_y = true;
+        plot::line_png((opt.out / "accuracy.png").string(), all_acc, ls);
+        pngs.push_back("accuracy.png");
+        // The same errors against the spacing: the slope is the observed order.
+        for (auto& series : all_acc) series.x = acc_dx[&series - all_acc.data()];
+        ls.title = "Error against particle spacing (slope = observed order)";
+        ls.x_label = "spacing dx (m)";
+        plot::line_png((opt.out / "accuracy_order.png").string(), all_acc, ls);
+        pngs.push_back("accuracy_order.png");
+    }
+
+    // ---- time to solution: the paper's first validation case at full resolution
+    if (run_tang) {
+        const fs::path dir = opt.out / "runs" / "tang_slope_pga";
+        omp_set_num_threads(opt.tang_threads > 0 ? opt.tang_threads : omp_get_num_procs());
+        const CaseRun r = run_case_in_process(configs / "validation" / "tang_slope_pga.toml",
+                                              opt.sets, dir, registry);
+        const double wall = r.setup_s + r.run_s;
+        // The paper: 2.3 h for 4,167 particles x 10^6 steps on 8 threads.
+        const double paper_s = 2.3 * 3600, paper_threads = 8;
+        Json j = Json::object();
+        j["config"] = "configs/validation/tang_slope_pga.toml";
+        Json jo = Json::Array{};
+        for (const auto& o : opt.sets) jo.push_back(std::string(o.key).append("=").append(o.value));
+        j["overrides"] = jo;  // empty = the paper's full resolution and duration
+        j["status"] = r.status;
+        j["particles"] = r.particles;
+        j["threads"] = r.threads;
+        j["steps"] = r.stats.steps;
+        j["sim_time_s"] = r.stats.sim_time;
+        j["wall_s"] = wall;
+        j["core_s"] = wall * r.threads;
+        j["cpu_s"] = r.cpu_s;
+        j["paper_wall_s"] = paper_s;
+        j["paper_threads"] = paper_threads;
+        j["paper_core_s"] = paper_s * paper_threads;
+        j["speed_up_against_paper_wall"] = paper_s / wall;
+        j["speed_up_against_paper_core_time"] = paper_s * paper_threads / (wall * r.threads);
+        std::map<std::string, std::string> row;
+        row["section"] = "time_to_solution";
+        row["case"] = "tang_slope_pga";
+        row["particles"] = std::to_string(r.particles);
+        row["threads"] = std::to_string(r.threads);
+        row["steps"] = std::to_string(r.stats.steps);
+        row["sim_time_s"] = num(r.stats.sim_time);
+        row["wall_s"] = fmt("%.4f", wall);
+        row["cpu_s"] = fmt("%.4f", r.cpu_s);
+        row["status"] = r.status;
+        row["reference"] = num(paper_s);
+        put_timers(row, j, r.stats.timers);
+        csv.rows.push_back(row);
+        doc["time_to_solution"] = j;
+        std::printf(
+            "bench: time to solution tang_slope_pga: %zu particles, %zu steps, %.1f s simulated in "
+            "%.1f s on %d "
+            "thread(s) (the paper: %.0f s on 8 threads)\n",
+            r.particles, r.stats.steps, r.stats.sim_time, wall, r.threads, paper_s);
+    }
+
     doc["peak_rss_bytes"] = peak_rss_bytes();
+    doc["load_average_end"] = load_average();
+    doc["wall_s"] = seconds_since(bench_t0);
+    Json jp = Json::Array{};
+    for (const auto& p : pngs) jp.push_back(p);
+    doc["plots"] = jp;
+    write_file_atomic(opt.out / "bench.csv", csv.text());
     write_file_atomic(opt.out / "bench.json", doc.dump() + "\n");
-    plot::LineSpec ls;
-    ls.title = "Throughput, geostatic column, linear elastic, 2D";
-    ls.x_label = "particles";
-    ls.y_label = "M particle-steps/s per core";
-    ls.log_x = true;
-    plot::line_png((opt.out / "throughput.png").string(), series, ls);
-    std::printf("bench: wrote %s/bench.csv, bench.json, throughput.png\n", opt.out.string().c_str());
+    std::string list;
+    for (const auto& p : pngs) list.append(", ").append(p);
+    std::printf("bench: %.1f s in all, load average at end %s; wrote %s/bench.csv, bench.json%s\n",
+                seconds_since(bench_t0), load_average().c_str(), opt.out.string().c_str(),
+                list.c_str());
     return 0;
 }
 

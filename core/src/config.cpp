@@ -230,6 +230,14 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
                                                     "measure displacement from the end of this stage"));
         s.ground_motion = r.string(string_param("ground_motion", "", {},
                                                 "name of a [ground_motions.NAME] table shaking the base in this stage"));
+        s.stop_at_rest = r.real(real_param("stop_at_rest", "-", 0.0,
+                                           "end the stage once the soil's kinetic energy stays below this fraction "
+                                           "of its stage peak for half a fundamental period (0 = off)")
+                                    .range(0, 1, false, true));
+        if (s.stop_at_rest > 0 && !s.ground_motion.empty())
+            r.fail("stop_at_rest", std::string("a stage with a ground motion (ground_motion = \"")
+                                       .append(s.ground_motion)
+                                       .append("\") cannot stop at rest; set stop_at_rest = 0 on it"));
         auto models = r.table("models");
         for (const auto& m : table_keys(r.node("models"))) {
             if (std::find(mat_names.begin(), mat_names.end(), m) == mat_names.end()) {
@@ -505,6 +513,13 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
              "eps_p"},
             "field that colours the final-state picture"));
         c.output.particles_csv = r.boolean(bool_param("particles_csv", true, "write particles/final.csv"));
+        c.output.checkpoint_interval = r.real(real_param("checkpoint_interval", "s", 0.0,
+                                                         "simulated time between checkpoints (RUN_DIR/checkpoint.bin, "
+                                                         "for seisph run --resume); 0 = off")
+                                                  .range(0, INFINITY));
+        c.output.checkpoint_wall_s = r.real(real_param("checkpoint_wall_s", "s", 0.0,
+                                                       "wall-clock time between checkpoints; 0 = off")
+                                                .range(0, INFINITY));
         r.finish();
     }
 
@@ -584,6 +599,18 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
                                                   "PGA is read from monitor velocities low-passed at this "
                                                   "frequency, as an accelerometer would (0 = unfiltered)")
                                            .range(0, INFINITY));
+        c.post.slip_threshold = r.real(real_param("slip_threshold", "m", 0.2,
+                                                  "the slip surface by displacement bounds the soil moved more "
+                                                  "than this (also the sliding-mass picture)")
+                                           .range(0, INFINITY, true));
+        c.post.slip_strain = r.real(real_param("slip_strain", "-", 0.0,
+                                               "shear strain bounding the sheared region of the slip surface by "
+                                               "strain (0 = half the 99th percentile over the soil)")
+                                        .range(0, INFINITY));
+        c.post.seismic_coefficient = r.real(real_param("seismic_coefficient", "-", 0.0,
+                                                       "horizontal seismic coefficient k_h of the pseudo-static "
+                                                       "Bishop factor of safety (0 = skip)")
+                                                .range(0, 2, false, true));
         r.finish();
     }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <random>
@@ -294,7 +295,14 @@ void Engine::rebuild_neighbours() {
             if (k < boundaries_.size()) boundaries_[k].own.push_back(static_cast<std::uint32_t>(i));
         }
     }
-    stats_.neighbour_rebuilds = search_->rebuilds();
+    stats_.neighbour_rebuilds =
+        static_cast<std::size_t>(static_cast<long long>(search_->rebuilds()) + rebuild_offset_);
+    // Kept for checkpoints: the lists and the rebuild test depend on where the particles were.
+    pos_built_.resize(kDim * n);
+    for (int d = 0; d < kDim; ++d) {
+        const double* x = ps_.data(f_pos_, d);
+        for (std::size_t i = 0; i < n; ++i) pos_built_[kDim * i + d] = x[i];
+    }
 }
 
 ElasticModuli Engine::elastic(int material) const {
@@ -313,7 +321,20 @@ std::size_t Engine::count(Kind k) const {
     return static_cast<std::size_t>(std::count(ps_.kind.begin(), ps_.kind.end(), k));
 }
 
-std::size_t Engine::bytes() const { return ps_.bytes() + search_->bytes(); }
+// Everything held per particle or per pair: fields, lists, and the step's scratch buffers
+// (kernel factors per pair, the regularisation buffer, the checkpoint's rebuild positions).
+std::size_t Engine::bytes() const {
+    return ps_.bytes() + search_->bytes() + pos_built_.capacity() * sizeof(double) +
+           pair_f_.capacity() * sizeof(float) + reg_buf_.capacity() * sizeof(double) +
+           index_of_id_.capacity() * sizeof(std::uint32_t) + index_lists_bytes();
+}
+
+std::size_t Engine::index_lists_bytes() const {
+    std::size_t b = 0;
+    for (const auto& m : material_index_) b += m.capacity() * sizeof(std::uint32_t);
+    for (const auto& bi : boundaries_) b += bi.own.capacity() * sizeof(std::uint32_t);
+    return b;
+}
 
 const std::vector<std::string>& Engine::plugin_names(PluginKind k) const {
     return plugin_names_[static_cast<int>(k)];
@@ -342,14 +363,55 @@ void Engine::begin_stage(int s) {
     if (st.damping_critical) {
         // 2 * omega_1 of the lowest shear mode of the deepest soil column, omega_1 = pi Vs / (2 H):
         // the P mode is then under-damped (xi = Vs/Vp) and both decay at about omega_1.
-        double vs_min = std::numeric_limits<double>::infinity(), height = 0;
-        for (std::size_t m = 0; m < case_.materials.size(); ++m) {
-            const ElasticModuli el = active_[m]->elastic();
-            vs_min = std::min(vs_min, std::sqrt(el.shear / case_.materials[m].density));
-        }
-        for (const auto& b : bodies_) height = std::max(height, b.hi[kDim - 1] - b.lo[kDim - 1]);
+        const auto [vs_min, height] = shear_column(s);
         damping_ = 2.0 * std::numbers::pi * vs_min / (2.0 * height);
     }
+}
+
+double Engine::fundamental_period(int s) const {
+    const auto [vs_min, height] = shear_column(s);
+    return 4.0 * height / vs_min;
+}
+
+// Slowest shear-wave speed of the stage's models and height of the deepest body.
+std::pair<double, double> Engine::shear_column(int s) const {
+    const StageCase& st = case_.stages[s];
+    double vs_min = std::numeric_limits<double>::infinity(), height = 0;
+    for (std::size_t m = 0; m < case_.materials.size(); ++m) {
+        std::string want = case_.materials[m].model;
+        if (auto it = st.models.find(case_.materials[m].name); it != st.models.end())
+            want = it->second;
+        for (const auto& mm : models_[m])
+            if (mm.model == want)
+                vs_min = std::min(vs_min,
+                                  std::sqrt(mm.impl->elastic().shear / case_.materials[m].density));
+    }
+    for (const auto& b : bodies_) height = std::max(height, b.hi[kDim - 1] - b.lo[kDim - 1]);
+    return {vs_min, height};
+}
+
+double Engine::kinetic_energy() const {
+    // Fixed chunks summed in order: the same value whatever the thread count.
+    const std::size_t n = ps_.owned(), chunk = 4096, nc = (n + chunk - 1) / chunk;
+    std::vector<double> part(nc, 0.0);
+    const double* m = ps_.data(f_mass_);
+    const double* v[kDim];
+    for (int d = 0; d < kDim; ++d) v[d] = ps_.data(f_vel_, d);
+    const Kind* kind = ps_.kind.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t c = 0; c < nc; ++c) {
+        double e = 0;
+        for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) {
+            if (kind[i] != Kind::soil) continue;
+            double v2 = 0;
+            for (int d = 0; d < kDim; ++d) v2 += v[d][i] * v[d][i];
+            e += 0.5 * m[i] * v2;
+        }
+        part[c] = e;
+    }
+    double e = 0;
+    for (double x : part) e += x;
+    return e;
 }
 
 void Engine::compute_dt(double until) {
@@ -879,47 +941,265 @@ void Engine::step(double until) {
     stats_.max_dt = std::max(stats_.max_dt, dt_);
 }
 
-void Engine::run(RunObserver& obs) {
+// ---------------------------------------------------------------- checkpoint state
+
+namespace {
+constexpr std::uint32_t kEngineStateVersion = 1;
+}  // namespace
+
+void Engine::save_state(std::vector<std::uint8_t>& out) const {
+    StateWriter w{out};
+    w.put(kEngineStateVersion);
+    w.put(static_cast<std::uint64_t>(ps_.size()));
+    w.put_vector(ps_.kind), w.put_vector(ps_.material), w.put_vector(ps_.group),
+        w.put_vector(ps_.id);
+    w.put(static_cast<std::uint32_t>(ps_.field_count()));
+    for (FieldId f = 0; f < ps_.field_count(); ++f) {
+        w.put_string(ps_.name(f));
+        w.put(static_cast<std::uint32_t>(ps_.components(f)));
+        for (int k = 0; k < ps_.components(f); ++k) {
+            const auto* p = reinterpret_cast<const std::uint8_t*>(ps_.data(f, k));
+            out.insert(out.end(), p, p + ps_.size() * sizeof(double));
+        }
+    }
+    w.put(t_), w.put(dt_), w.put(static_cast<std::int32_t>(stage_)), w.put(vmax_), w.put(amax_);
+    const double wall =
+        run_wall0_ == Clock::time_point{}
+            ? wall_before_
+            : wall_before_ + std::chrono::duration<double>(Clock::now() - run_wall0_).count();
+    w.put(static_cast<std::uint64_t>(stats_.steps)), w.put(stats_.sim_time), w.put(wall);
+    w.put(static_cast<std::uint64_t>(stats_.neighbour_rebuilds)), w.put(stats_.min_dt),
+        w.put(stats_.max_dt);
+    w.put(stats_.timers.seconds);
+    w.put(next_monitor_), w.put(next_snapshot_), w.put(next_checkpoint_), w.put(stage_start_);
+    w.put(static_cast<std::uint8_t>(stage_done_)), w.put(ke_peak_), w.put(rest_since_);
+    w.put(static_cast<std::uint64_t>(rest_steps_));
+    w.put(static_cast<std::uint64_t>(stage_reports_.size()));
+    for (const auto& r : stage_reports_) {
+        w.put_string(r.name);
+        w.put(r.t_start), w.put(r.t_end), w.put(static_cast<std::uint8_t>(r.stopped_at_rest));
+        w.put(r.peak_kinetic_energy), w.put(r.end_kinetic_energy);
+    }
+    w.put_vector(pos_built_);
+    // Plugin state, each blob length-prefixed, in a fixed order: models, boundaries, motions.
+    std::vector<std::uint8_t> blob;
+    auto put_blob = [&](auto const& impl) {
+        blob.clear();
+        impl.save_state(blob);
+        w.put_vector(blob);
+    };
+    for (const auto& mm : models_)
+        for (const auto& m : mm) put_blob(*m.impl);
+    for (const auto& b : boundaries_) put_blob(*b.impl);
+    for (const auto& g : motions_) put_blob(*g);
+}
+
+void Engine::load_state(std::span<const std::uint8_t> in) {
+    StateReader r{in};
+    auto mismatch = [](const std::string& what) {
+        throw InputError("checkpoint does not fit this case: " + what);
+    };
+    try {
+        if (r.get<std::uint32_t>() != kEngineStateVersion) mismatch("engine state version differs");
+        const auto n = r.get<std::uint64_t>();
+        if (n != ps_.size())
+            mismatch(std::to_string(n) + " particles in the checkpoint, " +
+                     std::to_string(ps_.size()) + " from the case");
+        auto kind = r.get_vector<Kind>();
+        auto material = r.get_vector<std::uint8_t>();
+        auto group = r.get_vector<std::uint16_t>();
+        auto id = r.get_vector<std::uint32_t>();
+        if (kind.size() != n || material.size() != n || group.size() != n || id.size() != n)
+            mismatch("particle attributes have the wrong length");
+        for (std::size_t i = 0; i < n; ++i)
+            if (id[i] >= n) mismatch("particle id out of range");
+        const auto nf = r.get<std::uint32_t>();
+        if (nf != static_cast<std::uint32_t>(ps_.field_count()))
+            mismatch(std::to_string(nf) + " particle fields in the checkpoint, " +
+                     std::to_string(ps_.field_count()) + " in this case");
+        for (FieldId f = 0; f < ps_.field_count(); ++f) {
+            const std::string name = r.get_string();
+            const auto comps = r.get<std::uint32_t>();
+            if (name != ps_.name(f) || comps != static_cast<std::uint32_t>(ps_.components(f)))
+                mismatch("particle field '" + name + "' where this case has '" + ps_.name(f) + "'");
+            for (int k = 0; k < ps_.components(f); ++k) {
+                r.need(n * sizeof(double));
+                std::memcpy(ps_.data(f, k), in.data() + r.at, n * sizeof(double));
+                r.at += n * sizeof(double);
+            }
+        }
+        ps_.kind = std::move(kind), ps_.material = std::move(material),
+        ps_.group = std::move(group);
+        ps_.id = std::move(id);
+        t_ = r.get<double>(), dt_ = r.get<double>(), stage_ = r.get<std::int32_t>();
+        if (stage_ < 0 || stage_ >= static_cast<int>(case_.stages.size()))
+            mismatch("stage out of range");
+        vmax_ = r.get<double>(), amax_ = r.get<double>();
+        stats_.steps = r.get<std::uint64_t>(), stats_.sim_time = r.get<double>();
+        wall_before_ = r.get<double>();
+        const auto rebuilds = static_cast<long long>(r.get<std::uint64_t>());
+        stats_.min_dt = r.get<double>(), stats_.max_dt = r.get<double>();
+        stats_.timers.seconds = r.get<decltype(stats_.timers.seconds)>();
+        next_monitor_ = r.get<double>(), next_snapshot_ = r.get<double>(),
+        next_checkpoint_ = r.get<double>();
+        stage_start_ = r.get<double>();
+        stage_done_ = r.get<std::uint8_t>() != 0, ke_peak_ = r.get<double>(),
+        rest_since_ = r.get<double>();
+        rest_steps_ = r.get<std::uint64_t>();
+        const auto nr = r.get<std::uint64_t>();
+        if (nr > case_.stages.size()) mismatch("more stage reports than stages");
+        stage_reports_.clear();
+        for (std::uint64_t k = 0; k < nr; ++k) {
+            StageReport sr;
+            sr.name = r.get_string();
+            sr.t_start = r.get<double>(), sr.t_end = r.get<double>();
+            sr.stopped_at_rest = r.get<std::uint8_t>() != 0;
+            sr.peak_kinetic_energy = r.get<double>(), sr.end_kinetic_energy = r.get<double>();
+            stage_reports_.push_back(std::move(sr));
+        }
+        std::vector<double> built = r.get_vector<double>();
+        if (built.size() != kDim * n)
+            mismatch("neighbour reference positions have the wrong length");
+        for (auto& mm : models_)
+            for (auto& m : mm) m.impl->load_state(r.get_vector<std::uint8_t>());
+        for (auto& b : boundaries_) b.impl->load_state(r.get_vector<std::uint8_t>());
+        for (auto& g : motions_) g->load_state(r.get_vector<std::uint8_t>());
+        if (!r.done()) mismatch("unexpected bytes after the engine state");
+
+        // The neighbour lists of the interrupted run were built from the positions at its last
+        // rebuild; rebuilding from those same positions (the store is in the order that rebuild
+        // left) gives the same lists and the identity order. Then the current positions return.
+        std::vector<double> now(kDim * n);
+        for (int d = 0; d < kDim; ++d)
+            for (std::size_t i = 0; i < n; ++i) {
+                now[kDim * i + d] = ps_.data(f_pos_, d)[i];
+                ps_.data(f_pos_, d)[i] = built[kDim * i + d];
+            }
+        const std::vector<std::uint32_t> before_ids = ps_.id;
+        rebuild_neighbours();
+        if (ps_.id != before_ids)
+            throw std::runtime_error(
+                "the checkpoint's particle order is not the neighbour search's");
+        for (int d = 0; d < kDim; ++d)
+            for (std::size_t i = 0; i < n; ++i) ps_.data(f_pos_, d)[i] = now[kDim * i + d];
+        rebuild_offset_ = rebuilds - static_cast<long long>(search_->rebuilds());
+        stats_.neighbour_rebuilds = static_cast<std::size_t>(rebuilds);
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw InputError(std::string("checkpoint does not fit this case: ").append(e.what()));
+    }
+    resumed_ = true;
+}
+
+// stop_at_rest: the stage ends once the soil's kinetic energy has stayed below `fraction` of
+// its stage peak for `window` of simulated time (half the fundamental shear period 4 H / Vs,
+// a full cycle of the energy of the slowest mode) and at least 20 consecutive steps.
+void Engine::check_rest(double fraction, double window) {
+    const double ke = kinetic_energy();
+    ke_peak_ = std::max(ke_peak_, ke);
+    if (ke_peak_ > 0 && ke < fraction * ke_peak_) {
+        if (rest_since_ < 0) rest_since_ = t_, rest_steps_ = 0;
+        ++rest_steps_;
+        if (t_ - rest_since_ >= window && rest_steps_ >= 20) stage_done_ = true;
+    } else {
+        rest_since_ = -1, rest_steps_ = 0;
+    }
+    StageReport& r = stage_reports_.back();
+    r.peak_kinetic_energy = ke_peak_, r.end_kinetic_energy = ke;
+}
+
+RunEnd Engine::run(RunObserver& obs, const RunControl& ctl) {
     const auto wall0 = Clock::now();
+    run_wall0_ = wall0;
     stats_.dynamic_particles = count(Kind::soil);
     auto timed = [&](auto&& f) {
         ScopedTimer timer{stats_.timers.seconds[PhaseTimers::output]};
         f();
     };
+    const OutputCase& out = case_.output;
     timed([&] { obs.on_start(*this); });
     const double total = end_time();
-    double next_monitor = 0, next_snapshot = case_.output.snapshot_interval;
-    double stage_start = 0;
-    timed([&] { obs.on_monitor_sample(*this); });
+    bool continuing = resumed_;  // inside a stage that a checkpoint left off
+    if (!resumed_) {
+        next_monitor_ = 0, next_snapshot_ = out.snapshot_interval,
+        next_checkpoint_ = out.checkpoint_interval;
+        stage_start_ = 0, stage_ = 0;
+        stage_reports_.clear();
+        timed([&] { obs.on_monitor_sample(*this); });
+    }
     struct WallClock {
         RunStats& st;
         Clock::time_point t0;
-        ~WallClock() { st.wall_s = std::chrono::duration<double>(Clock::now() - t0).count(); }
-    } wall{stats_, wall0};
-    for (int s = 0; s < static_cast<int>(case_.stages.size()); ++s) {
+        double before;
+        ~WallClock() {
+            st.wall_s = before + std::chrono::duration<double>(Clock::now() - t0).count();
+        }
+    } wall{stats_, wall0, wall_before_};
+    const bool checkpointing = out.checkpoint_interval > 0 || out.checkpoint_wall_s > 0;
+    auto last_checkpoint = Clock::now();
+    auto stop_requested = [&] {
+        return (ctl.stop && ctl.stop->load() != 0) ||
+               (ctl.stop_after_steps > 0 && stats_.steps >= ctl.stop_after_steps);
+    };
+    const int last = static_cast<int>(case_.stages.size()) - 1;
+    for (int s = stage_; s <= last; ++s) {
+        const StageCase& sc = case_.stages[s];
+        if (!continuing) {
+            stage_done_ = false, ke_peak_ = 0, rest_since_ = -1, rest_steps_ = 0;
+            stage_reports_.push_back({sc.name, stage_start_, stage_start_});
+        }
+        continuing = false;
         begin_stage(s);
-        const double stage_end = stage_start + case_.stages[s].duration;
-        while (t_ < stage_end * (1 - 1e-12)) {
+        const double stage_end = stage_start_ + sc.duration;
+        const double rest_window = sc.stop_at_rest > 0 ? 0.5 * fundamental_period(s) : 0.0;
+        while (!stage_done_ && t_ < stage_end * (1 - 1e-12)) {
             // The adaptive step is clipped so that the stage ends on time.
             step(stage_end);
-            if (case_.output.monitor_interval <= 0 || t_ >= next_monitor + case_.output.monitor_interval * (1 - 1e-9)) {
-                next_monitor = t_;
+            if (ctl.after_step) ctl.after_step(*this);
+            if (out.monitor_interval <= 0 ||
+                t_ >= next_monitor_ + out.monitor_interval * (1 - 1e-9)) {
+                next_monitor_ = t_;
                 timed([&] { obs.on_monitor_sample(*this); });
             }
-            if (case_.output.snapshot_interval > 0 && t_ >= next_snapshot * (1 - 1e-12)) {
-                next_snapshot += case_.output.snapshot_interval;
+            if (out.snapshot_interval > 0 && t_ >= next_snapshot_ * (1 - 1e-12)) {
+                next_snapshot_ += out.snapshot_interval;
                 timed([&] { obs.on_snapshot(*this); });
             }
+            if (sc.stop_at_rest > 0) check_rest(sc.stop_at_rest, rest_window);
+            stage_reports_.back().t_end = t_;
             if (stats_.steps % 64 == 0) obs.on_progress(*this, t_ / total);
+            const bool due_sim =
+                out.checkpoint_interval > 0 && t_ >= next_checkpoint_ * (1 - 1e-12);
+            const bool due_wall =
+                out.checkpoint_wall_s > 0 &&
+                std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
+                    out.checkpoint_wall_s;
+            if (stop_requested()) {
+                timed([&] { obs.on_checkpoint(*this); });
+                return RunEnd::interrupted;
+            }
+            if (due_sim || due_wall) {
+                while (out.checkpoint_interval > 0 && next_checkpoint_ <= t_ * (1 + 1e-12))
+                    next_checkpoint_ += out.checkpoint_interval;
+                last_checkpoint = Clock::now();
+                timed([&] { obs.on_checkpoint(*this); });
+            }
         }
-        if (case_.stages[s].reset_displacement) {
+        // A run that checkpoints leaves one at its very end (before the last stage closes), so
+        // that it can be resumed with a longer last stage.
+        if (checkpointing && s == last) timed([&] { obs.on_checkpoint(*this); });
+        if (sc.reset_displacement) {
             for (int d = 0; d < kDim; ++d)
                 std::copy_n(ps_.data(f_pos_, d), ps_.size(), ps_.data(f_ref_, d));
         }
+        stage_reports_.back().t_end = t_;
+        stage_reports_.back().stopped_at_rest = stage_done_;
         timed([&] { obs.on_stage_end(*this, s); });
-        stage_start = stage_end;
+        stage_start_ = stage_done_ ? t_ : stage_end;
     }
     obs.on_progress(*this, 1.0);
+    return RunEnd::finished;
 }
 
 }  // namespace seisph
@@ -976,6 +1256,12 @@ std::string Engine::plan() const {
         for (const auto& b : boundaries_) post = post || (b.phases & kPhasePostIntegration);
         if (post) os << "  " << k++ << ". boundaries, motion\n";
         os << "  ground motion: " << (st.ground_motion.empty() ? std::string("none (base-motion phase skipped)") : st.ground_motion) << "\n";
+        if (st.stop_at_rest > 0)
+            os << "  early stop (stop_at_rest): the stage ends once the soil's kinetic energy has "
+                  "stayed below "
+               << st.stop_at_rest
+               << " x its stage peak for T1/2 = " << 0.5 * fundamental_period(static_cast<int>(s))
+               << " s (T1 = 4 H / Vs of the deepest column) and at least 20 steps\n";
         os << "  output gathered only when due\n";
     }
     os << "stabilisation: artificial stress " << (art_stress_ ? "on" : "off");
@@ -984,6 +1270,17 @@ std::string Engine::plan() const {
     os << "; XSPH " << (f_xsph_ >= 0 ? "epsilon " + std::to_string(case_.stabilisation.xsph) : std::string("off"));
     os << "; eq. 11 boundary velocity " << (f_beta_ >= 0 ? "on" : "off (no fixity particles)") << "\n";
     if (case_.initial.stress == "k0") os << "initial stress: K0 (direct geostatic initialisation)\n";
+    if (case_.output.checkpoint_interval > 0 || case_.output.checkpoint_wall_s > 0) {
+        os << "checkpoints: RUN_DIR/checkpoint.bin";
+        if (case_.output.checkpoint_interval > 0)
+            os << " every " << case_.output.checkpoint_interval << " s simulated";
+        if (case_.output.checkpoint_wall_s > 0)
+            os << " every " << case_.output.checkpoint_wall_s << " s of wall time";
+        os << ", and at the end (seisph run --resume RUN_DIR)\n";
+    } else {
+        os << "checkpoints: on SIGINT/SIGTERM only (set [output] checkpoint_interval for periodic "
+              "ones)\n";
+    }
     if (case_.verification.kind != "none") os << "verification: " << case_.verification.kind << "\n";
     return os.str();
 }

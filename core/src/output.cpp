@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -71,14 +72,6 @@ std::vector<double> particle_quantity(const Engine& e, const std::string& name) 
 }
 
 namespace {
-const char* unit_of(const std::string& f) {
-    if (f == "displacement" || f == "ux" || f == "uy") return "m";
-    if (f == "vx" || f == "vy" || f == "speed") return "m/s";
-    if (f == "density") return "kg/m^3";
-    if (f == "eps_p") return "-";
-    return "Pa";
-}
-
 // VTK binary inline data: base64 of (UInt32 byte count, raw little-endian data).
 std::string base64(const std::vector<unsigned char>& in) {
     static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -234,25 +227,40 @@ void RunWriter::write_vtu(const Engine& e, const fs::path& file) const {
     write_file_atomic(file, os.str());
 }
 
-void RunWriter::write_csv(const Engine& e, const fs::path& file) const {
+namespace {
+// Shortest text that reads back as the same double: `seisph post` recomputes from the files
+// exactly what the run computed from memory.
+void append_exact(std::string& out, double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, r.ptr);
+}
+}  // namespace
+
+void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResult& post) const {
     const ParticleStore& ps = e.particles();
     const FieldId fp = ps.require(field::pos), f0 = ps.require(field::pos0), fr = e.displacement_reference(),
                   fv = ps.require(field::vel), fs = ps.require(field::stress), frho = ps.require(field::rho);
     const FieldId fe = ps.find(field::eps_p);
-    std::string out = "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p\n";
-    out.reserve(ps.size() * 200);
+    std::string out = "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p,shear_strain,sheared,moved\n";
+    out.reserve(ps.size() * 250);
     char buf[512];
     // Rows in original id order: a user comparing two runs line by line expects that.
     std::vector<std::uint32_t> by_id(ps.size());
     for (std::size_t i = 0; i < ps.size(); ++i) by_id[ps.id[i]] = static_cast<std::uint32_t>(i);
-    for (std::uint32_t i : by_id) {
-        std::snprintf(buf, sizeof buf,
-                      "%u,%s,%s,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.7g,%.7g,%.7g,%.7g,%.7g,%.6g\n", ps.id[i],
-                      kind_name(ps.kind[i]), e.group_name(i).c_str(), ps.data(fp, 0)[i], ps.data(fp, 1)[i],
-                      ps.data(f0, 0)[i], ps.data(f0, 1)[i], ps.data(fp, 0)[i] - ps.data(fr, 0)[i],
-                      ps.data(fp, 1)[i] - ps.data(fr, 1)[i], ps.data(fv, 0)[i], ps.data(fv, 1)[i], ps.data(frho)[i],
-                      ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i], ps.data(fs, 3)[i],
-                      fe >= 0 ? ps.data(fe)[i] : 0.0);
+    for (std::size_t k = 0; k < by_id.size(); ++k) {
+        const std::uint32_t i = by_id[k];
+        std::snprintf(buf, sizeof buf, "%u,%s,%s", ps.id[i], kind_name(ps.kind[i]), e.group_name(i).c_str());
+        out += buf;
+        for (double v : {ps.data(fp, 0)[i], ps.data(fp, 1)[i], ps.data(f0, 0)[i], ps.data(f0, 1)[i],
+                         ps.data(fp, 0)[i] - ps.data(fr, 0)[i], ps.data(fp, 1)[i] - ps.data(fr, 1)[i],
+                         ps.data(fv, 0)[i], ps.data(fv, 1)[i]})
+            out += ',', append_exact(out, v);
+        std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i], ps.data(fs, 0)[i],
+                      ps.data(fs, 1)[i], ps.data(fs, 2)[i], ps.data(fs, 3)[i]);
+        out += buf;
+        append_exact(out, fe >= 0 ? ps.data(fe)[i] : 0.0);
+        std::snprintf(buf, sizeof buf, ",%.6g,%d,%d\n", post.shear_strain[k], post.sheared[k], post.moved[k]);
         out += buf;
     }
     write_file_atomic(file, out);
@@ -280,66 +288,33 @@ double peak_acceleration(const std::vector<double>& t, const std::vector<double>
 
 void RunWriter::write_monitors() const {
     std::string out = "time_s,monitor,x_m,y_m,ux_m,uy_m,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2\n";
-    char buf[400];
     std::vector<const MonitorSeries*> all;
     for (const auto& m : monitors_) all.push_back(&m);
     if (shaken_) all.push_back(&base_);
     for (const MonitorSeries* mp : all) {
         const MonitorSeries& m = *mp;
         for (std::size_t k = 0; k < m.t.size(); ++k) {
-            std::snprintf(buf, sizeof buf, "%.9g,%s,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", m.t[k], m.name.c_str(),
-                          m.x[k], m.y[k], m.ux[k], m.uy[k], m.vx[k], m.vy[k], m.ax[k], m.ay[k]);
-            out += buf;
+            append_exact(out, m.t[k]);
+            out += ',', out += m.name;
+            for (double v : {m.x[k], m.y[k], m.ux[k], m.uy[k], m.vx[k], m.vy[k], m.ax[k], m.ay[k]})
+                out += ',', append_exact(out, v);
+            out += '\n';
         }
     }
     write_file_atomic(dir_ / "monitors.csv", out);
 }
 
-void RunWriter::write_pictures(const Engine& e) const {
-    const ParticleStore& ps = e.particles();
-    const std::string& field_name = e.config().output.png_field;
-    const auto q = particle_quantity(e, field_name);
-    const FieldId fp = ps.require(field::pos);
-    std::vector<double> sx, sy, sv, bx, by;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps.kind[i] == Kind::soil) sx.push_back(ps.data(fp, 0)[i]), sy.push_back(ps.data(fp, 1)[i]), sv.push_back(q[i]);
-        else bx.push_back(ps.data(fp, 0)[i]), by.push_back(ps.data(fp, 1)[i]);
-    }
-    plot::ScatterSpec spec;
-    char title[200];
-    std::snprintf(title, sizeof title, "%s: %s at t = %.3g s", e.config().name.c_str(), field_name.c_str(), e.time());
-    spec.title = title;
-    spec.field_label = field_name + " (" + unit_of(field_name) + ")";
-    spec.marker_size_m = e.config().dx;
-    plot::scatter_png((dir_ / ("final_" + field_name + ".png")).string(), sx, sy, sv, bx, by, spec);
-
-    if (!monitors_.empty()) {
-        std::vector<std::pair<std::string, std::vector<plot::Series>>> panels(3);
-        panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s2)";
-        std::vector<const MonitorSeries*> all;
-        for (const auto& m : monitors_) all.push_back(&m);
-        if (shaken_) all.push_back(&base_);
-        for (const MonitorSeries* mp : all) {
-            const MonitorSeries& m = *mp;
-            panels[0].second.push_back({m.name, m.t, m.ux});
-            panels[1].second.push_back({m.name, m.t, m.vx});
-            panels[2].second.push_back({m.name, m.t, m.ax});
-        }
-        plot::LineSpec ls;
-        ls.title = e.config().name + ": monitor time histories (horizontal)";
-        ls.x_label = "time (s)";
-        ls.height = 900;
-        plot::panels_png((dir_ / "monitors.png").string(), panels, ls);
-    }
-}
-
 Json RunWriter::finish(const Engine& e, const std::string& status, const std::string& diagnosis) {
     const RunStats& st = e.stats();
     const auto t0 = std::chrono::steady_clock::now();
+    // Metrics, slip surfaces and pictures from the same particle arrays `seisph post` reads
+    // back from the files.
+    const PostParticles pp = post_particles(e);
+    const PostResult post = post_process(e.config(), pp, monitors_, base_, slope_limit_equilibrium(e.config()));
     write_vtu(e, dir_ / "vtk" / "final.vtu");
-    if (e.config().output.particles_csv) write_csv(e, dir_ / "particles" / "final.csv");
+    if (e.config().output.particles_csv) write_csv(e, dir_ / "particles" / "final.csv", post);
     write_monitors();
-    write_pictures(e);
+    write_post_files(dir_, e.config(), pp, monitors_, base_, post, status);
     {
         std::ostringstream pvd;
         pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
@@ -379,6 +354,23 @@ Json RunWriter::finish(const Engine& e, const std::string& status, const std::st
     j["dt_s"]["min"] = st.min_dt;
     j["dt_s"]["max"] = st.max_dt;
     j["neighbour_rebuilds"] = st.neighbour_rebuilds;
+    {
+        Json::Array stages;  // how each stage ended (stop_at_rest may end one early)
+        for (std::size_t k = 0; k < e.stage_reports().size(); ++k) {
+            const StageReport& r = e.stage_reports()[k];
+            Json sj = Json::object();
+            sj["name"] = r.name;
+            sj["t_start_s"] = r.t_start;
+            sj["t_end_s"] = r.t_end;
+            sj["stopped_at_rest"] = r.stopped_at_rest;
+            if (k < e.config().stages.size() && e.config().stages[k].stop_at_rest > 0) {
+                sj["peak_kinetic_energy_J"] = r.peak_kinetic_energy;
+                sj["end_kinetic_energy_J"] = r.end_kinetic_energy;
+            }
+            stages.push_back(std::move(sj));
+        }
+        j["stages"] = Json(stages);
+    }
     for (int k = 0; k < PhaseTimers::count; ++k) {
         double v = st.timers.seconds[k];
         if (k == PhaseTimers::output) v += out_s;
@@ -389,25 +381,60 @@ Json RunWriter::finish(const Engine& e, const std::string& status, const std::st
         for (const auto& n : e.plugin_names(k)) names.emplace_back(n);
         j["plugins"][plugin_kind_name(k)] = Json(names);
     }
-    j["metrics"] = run_metrics(e);
-    if (shaken_ && !monitors_.empty()) {
-        // PGA from the sampled horizontal velocity, low-passed at [post] pga_lowpass_hz and
-        // differenced, for the base and every monitor alike: particle accelerations carry
-        // particle-scale noise that no accelerometer would record.
-        const double fc = e.config().post.pga_lowpass_hz;
-        const double pga_in = peak_acceleration(base_.t, base_.vx, fc);
-        j["metrics"]["pga_lowpass_hz"] = fc;
-        j["metrics"]["pga_input_m_s2"] = pga_in;
-        for (const auto& m : monitors_) {
-            const double pga = peak_acceleration(m.t, m.vx, fc);
-            j["metrics"]["pga_m_s2"][m.name] = pga;
-            j["metrics"]["pga_amplification"][m.name] = pga_in > 0 ? pga / pga_in : 0.0;
-        }
-    }
+    j["metrics"] = post.metrics;
     if (verification_.kind != "none" && !verification_.kind.empty())
         j["metrics"]["verification"][verification_.kind] = verification_.values;
     write_file_atomic(dir_ / "summary.json", j.dump() + "\n");
     return j;
+}
+
+// ---------------------------------------------------------------- checkpoint state
+
+namespace {
+void put_series(StateWriter& w, const MonitorSeries& m) {
+    w.put_string(m.name);
+    w.put(m.particle_id);
+    for (const auto* v : {&m.t, &m.x, &m.y, &m.ux, &m.uy, &m.vx, &m.vy, &m.ax, &m.ay}) w.put_vector(*v);
+}
+MonitorSeries get_series(StateReader& r) {
+    MonitorSeries m;
+    m.name = r.get_string();
+    m.particle_id = r.get<std::uint32_t>();
+    for (auto* v : {&m.t, &m.x, &m.y, &m.ux, &m.uy, &m.vx, &m.vy, &m.ax, &m.ay}) *v = r.get_vector<double>();
+    return m;
+}
+}  // namespace
+
+void RunWriter::save_state(std::vector<std::uint8_t>& out) const {
+    StateWriter w{out};
+    w.put(static_cast<std::uint64_t>(monitors_.size()));
+    for (const auto& m : monitors_) put_series(w, m);
+    put_series(w, base_);
+    w.put(static_cast<std::uint64_t>(snapshots_.size()));
+    for (const auto& [t, f] : snapshots_) w.put(t), w.put_string(f);
+}
+
+void RunWriter::load_state(std::span<const std::uint8_t> in) {
+    StateReader r{in};
+    const auto n = r.get<std::uint64_t>();
+    if (n != monitors_.size())
+        throw InputError("checkpoint does not fit this case: " + std::to_string(n) + " monitors recorded, " +
+                         std::to_string(monitors_.size()) + " in the case");
+    for (auto& m : monitors_) {
+        MonitorSeries s = get_series(r);
+        if (s.name != m.name || s.particle_id != m.particle_id)
+            throw InputError("checkpoint does not fit this case: monitor '" + s.name + "' where the case has '" +
+                             m.name + "'");
+        m = std::move(s);
+    }
+    base_ = get_series(r);
+    const auto ns = r.get<std::uint64_t>();
+    snapshots_.clear();
+    for (std::uint64_t k = 0; k < ns; ++k) {
+        const double t = r.get<double>();
+        snapshots_.emplace_back(t, r.get_string());
+    }
+    if (!r.done()) throw InputError("checkpoint does not fit this case: unexpected bytes after the writer state");
 }
 
 }  // namespace seisph

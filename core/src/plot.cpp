@@ -536,6 +536,7 @@ constexpr Rgb kInk{0, 0, 0};
 constexpr Rgb kGrid{226, 226, 226};
 constexpr Rgb kFaint{120, 120, 120};
 constexpr Rgb kGreyPoint{190, 190, 190};
+constexpr int kSwatchPx = 30;   // overlay legend line sample length
 constexpr int kS = 2;           // label text scale
 constexpr int kTitleScale = 3;  // title text scale
 constexpr int kPad = 14;        // outer margin
@@ -825,9 +826,14 @@ void scatter_png(const std::string& path, std::span<const double> x, std::span<c
     const std::string s_min = rv.empty() ? "min -" : "min " + format_number(rv.lo);
     const std::string s_nan = "NaN " + std::to_string(nan_count);
     const int stats_w = std::max({tw(s_max), tw(s_min), nan_count ? tw(s_nan) + 22 : 0});
-    const int cb_w = 26 + std::max(bar_w + kTickLen + kGap + cb_est.max_w +
-                                       (spec.field_label.empty() ? 0 : 12 + th()),
-                                   stats_w);
+    int cb_w = 26 + std::max(bar_w + kTickLen + kGap + cb_est.max_w +
+                                 (spec.field_label.empty() ? 0 : 12 + th()),
+                             stats_w);
+    if (!spec.categories.empty()) {
+        cb_w = 26 + tw(spec.field_label);
+        for (const auto& [label, colour] : spec.categories)
+            cb_w = std::max(cb_w, 26 + th() + 10 + tw(label));
+    }
 
     const int title_h = title_height(spec.title);
     const int top = kPad + title_h;
@@ -873,10 +879,13 @@ void scatter_png(const std::string& path, std::span<const double> x, std::span<c
             }
             return;
         }
-        int xa = static_cast<int>(std::lround(cx - hx)),
-            xb = static_cast<int>(std::lround(cx + hx));
-        int ya = static_cast<int>(std::lround(cy - hy)),
-            yb = static_cast<int>(std::lround(cy + hy));
+        // Edges widened by 1e-3 px: lattice coordinates a round-off apart (0.95 + 0.1 vs
+        // 1.05) would otherwise round to opposite sides of a pixel edge, leaving a white line.
+        constexpr double kEdge = 1e-3;
+        int xa = static_cast<int>(std::lround(cx - hx - kEdge)),
+            xb = static_cast<int>(std::lround(cx + hx + kEdge));
+        int ya = static_cast<int>(std::lround(cy - hy - kEdge)),
+            yb = static_cast<int>(std::lround(cy + hy + kEdge));
         if (xb <= xa) xb = xa + 1;
         if (yb <= ya) yb = ya + 1;
         xa = std::max(xa, box.x), ya = std::max(ya, box.y);
@@ -893,11 +902,61 @@ void scatter_png(const std::string& path, std::span<const double> x, std::span<c
         if (!ok(x[i], y[i])) continue;
         const double v = value[i];
         Rgb c = kNanColour;
-        if (std::isfinite(v)) {
+        if (std::isfinite(v) && !spec.categories.empty()) {
+            const double k =
+                std::clamp(std::round(v), 0.0, static_cast<double>(spec.categories.size() - 1));
+            c = spec.categories[static_cast<std::size_t>(k)].second;
+        } else if (std::isfinite(v)) {
             const double t = (0.5 * v - 0.5 * vmin) * inv;
             c = lut[t > 0 ? static_cast<int>(std::min(t, 255.0) + 0.5) : 0];
         }
         marker(x[i], y[i], c);
+    }
+
+    // Overlays: segments clipped to the plot box; dashes of 12 px with 8 px gaps.
+    for (const Overlay& o : spec.overlays) {
+        const std::size_t m = std::min(o.x.size(), o.y.size());
+        double run = 0;
+        for (std::size_t k = 0; k + 1 < m; ++k) {
+            if (!ok(o.x[k], o.y[k]) || !ok(o.x[k + 1], o.y[k + 1])) continue;
+            double x0 = box.x + (o.x[k] - ax.lo) * sx, y0 = box.y + (ay.hi - o.y[k]) * sy;
+            double x1 = box.x + (o.x[k + 1] - ax.lo) * sx, y1 = box.y + (ay.hi - o.y[k + 1]) * sy;
+            const double len = std::hypot(x1 - x0, y1 - y0);
+            if (!clip_segment(x0, y0, x1, y1, box.x, box.y, bx1 - 1, by1 - 1)) {
+                run += len;
+                continue;
+            }
+            if (!o.dashed) {
+                im.line(x0, y0, x1, y1, o.colour, o.thickness);
+                continue;
+            }
+            const double l = std::hypot(x1 - x0, y1 - y0);
+            for (double a = 0; a < l;) {
+                const double phase = std::fmod(run + a, 20.0);
+                const double b = std::min(l, a + (phase < 12 ? 12 - phase : 20 - phase));
+                if (phase < 12)
+                    im.line(x0 + (x1 - x0) * a / l, y0 + (y1 - y0) * a / l, x0 + (x1 - x0) * b / l,
+                            y0 + (y1 - y0) * b / l, o.colour, o.thickness);
+                a = b;
+            }
+            run += len;
+        }
+    }
+    {
+        int ly = box.y + 8, lw = 0, rows = 0;
+        for (const Overlay& o : spec.overlays)
+            if (!o.label.empty()) lw = std::max(lw, kSwatchPx + 8 + tw(o.label)), ++rows;
+        if (rows) {
+            im.fill_rect(box.x + 4, box.y + 4, lw + 16, rows * (th() + 8) + 8, {255, 255, 255});
+            im.rect(box.x + 4, box.y + 4, lw + 16, rows * (th() + 8) + 8, kInk);
+            for (const Overlay& o : spec.overlays) {
+                if (o.label.empty()) continue;
+                const int yc = ly + 4 + cap_centre();
+                im.line(box.x + 12, yc, box.x + 12 + kSwatchPx, yc, o.colour, o.thickness);
+                im.text(box.x + 12 + kSwatchPx + 8, ly + 4, o.label, kInk, kS);
+                ly += th() + 8;
+            }
+        }
     }
 
     frame(im, box);
@@ -914,6 +973,24 @@ void scatter_png(const std::string& path, std::span<const double> x, std::span<c
         vertical_label(im, box.x - kTickLen - kGap - std::max(ytick_w, ty.max_w) - 10 - th(), box.y,
                        box.h, spec.y_label, H);
 
+    if (!spec.categories.empty()) {
+        // A legend of the categories instead of the colour bar.
+        const int line_h = th() + 10;
+        const int group_h = line_h * static_cast<int>(spec.categories.size() + 1);
+        int gy =
+            std::clamp(box.y + box.h / 2 - group_h / 2, top, std::max(top, H - kPad - group_h));
+        const int cx = bx1 + 26;
+        if (!spec.field_label.empty()) im.text(cx, gy, spec.field_label, kInk, kS);
+        gy += line_h;
+        for (const auto& [label, colour] : spec.categories) {
+            im.fill_rect(cx, gy, th(), th(), colour);
+            im.rect(cx, gy, th(), th(), kInk);
+            im.text(cx + th() + 10, gy, label, kInk, kS);
+            gy += line_h;
+        }
+        im.write_png(path);
+        return;
+    }
     // Colour bar, at least ~200 px tall so its ticks stay readable beside a flat domain.
     const int line_h = th() + 8;
     const int below = line_h * (nan_count ? 2 : 1);

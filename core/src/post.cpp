@@ -1,13 +1,23 @@
 #include "seisph/post.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
+#include <unordered_map>
 
+#include "seisph/case.hpp"
 #include "seisph/engine.hpp"
+#include "seisph/errors.hpp"
+#include "seisph/geometry.hpp"
+#include "seisph/newmark.hpp"
+#include "seisph/output.hpp"
+#include "seisph/plot.hpp"
 
 namespace seisph {
 
@@ -16,7 +26,8 @@ namespace {
 void soil_box(const Engine& e, Vec& lo, Vec& hi) {
     lo = e.bodies().front().lo, hi = e.bodies().front().hi;
     for (const auto& b : e.bodies())
-        for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], b.lo[d]), hi[d] = std::max(hi[d], b.hi[d]);
+        for (int d = 0; d < kDim; ++d)
+            lo[d] = std::min(lo[d], b.lo[d]), hi[d] = std::max(hi[d], b.hi[d]);
 }
 
 const MonitorSeries* find_monitor(const std::vector<MonitorSeries>& mons, const std::string& name) {
@@ -33,59 +44,62 @@ void record(VerificationResult& r, const std::string& key, double v) {
 }  // namespace
 
 Json run_metrics(const Engine& e) {
-    const ParticleStore& ps = e.particles();
-    const FieldId fp = ps.require(field::pos), fr = e.displacement_reference(), fv = ps.require(field::vel),
-                  fm = ps.require(field::mass);
+    return run_metrics(e.config(), post_particles(e));
+}
+
+Json run_metrics(const Case& c, const PostParticles& p) {
     double umax = 0, uxmax = 0, ymax = -INFINITY, ke = 0, vmax = 0;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps.kind[i] != Kind::soil) continue;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.kind[i] != Kind::soil) continue;
         double u2 = 0, v2 = 0;
         for (int d = 0; d < kDim; ++d) {
-            const double u = ps.data(fp, d)[i] - ps.data(fr, d)[i];
+            const double u = p.u[d][i];
             u2 += u * u;
-            v2 += ps.data(fv, d)[i] * ps.data(fv, d)[i];
+            v2 += p.vel[d][i] * p.vel[d][i];
         }
         umax = std::max(umax, std::sqrt(u2));
-        uxmax = std::max(uxmax, std::abs(ps.data(fp, 0)[i] - ps.data(fr, 0)[i]));
-        ymax = std::max(ymax, ps.data(fp, kDim - 1)[i]);
-        ke += 0.5 * ps.data(fm)[i] * v2;
+        uxmax = std::max(uxmax, std::abs(p.u[0][i]));
+        ymax = std::max(ymax, p.pos[kDim - 1][i]);
+        ke += 0.5 * p.mass[i] * v2;
         vmax = std::max(vmax, std::sqrt(v2));
     }
-    const Case& c = e.config();
     // The front of the deposit: the end of the contiguous run of columns (width dx) holding at
     // least two particles, from the soil's leftmost column, allowing a one-column gap. A trail
     // of single particles thrown ahead of the mass does not count as run-out.
     double xmin = INFINITY;
-    for (std::size_t i = 0; i < ps.size(); ++i)
-        if (ps.kind[i] == Kind::soil) xmin = std::min(xmin, ps.data(fp, 0)[i]);
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.kind[i] == Kind::soil) xmin = std::min(xmin, p.pos[0][i]);
     std::vector<int> occupied;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps.kind[i] != Kind::soil) continue;
-        const auto col = static_cast<std::size_t>((ps.data(fp, 0)[i] - xmin) / c.dx);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.kind[i] != Kind::soil) continue;
+        const auto col = static_cast<std::size_t>((p.pos[0][i] - xmin) / c.dx);
         if (col >= occupied.size()) occupied.resize(col + 1, 0);
         ++occupied[col];
     }
     std::size_t last = 0;
     for (std::size_t col = 0; col < occupied.size(); ++col) {
-        if (occupied[col] >= 2) last = col;
-        else if (col > last + 1) break;
+        if (occupied[col] >= 2)
+            last = col;
+        else if (col > last + 1)
+            break;
     }
     const double xfront = xmin + (last + 0.5) * c.dx;
     Json m = Json::object();
-    m["runout_m"] = xfront + 0.5 * c.dx - c.post.runout_origin;  // front of the foremost particle's cell
+    m["runout_m"] =
+        xfront + 0.5 * c.dx - c.post.runout_origin;  // front of the foremost particle's cell
     m["max_displacement_m"] = umax;
     m["influence_range_m"] = uxmax;
-    m["final_height_m"] = ymax + 0.5 * e.config().dx;  // top of the highest particle's cell
+    m["final_height_m"] = ymax + 0.5 * c.dx;  // top of the highest particle's cell
     m["max_velocity_m_s"] = vmax;
     m["kinetic_energy_J_per_m"] = ke;
     // Sliding volume (paper, Figures 8-9): the area of soil whose displacement exceeds each
     // threshold, times 1 m of slope length.
     for (double thr : c.post.thresholds) {
         std::size_t n = 0;
-        for (std::size_t i = 0; i < ps.size(); ++i) {
-            if (ps.kind[i] != Kind::soil) continue;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            if (p.kind[i] != Kind::soil) continue;
             double u2 = 0;
-            for (int d = 0; d < kDim; ++d) u2 += std::pow(ps.data(fp, d)[i] - ps.data(fr, d)[i], 2);
+            for (int d = 0; d < kDim; ++d) u2 += std::pow(p.u[d][i], 2);
             n += u2 > thr * thr;
         }
         char key[32];
@@ -93,31 +107,35 @@ Json run_metrics(const Engine& e) {
         m["sliding_volume_m3"][key] = static_cast<double>(n) * std::pow(c.dx, kDim);
     }
     if (c.post.failure_angle) {
-        const double angle = failure_angle_deg(e);
+        const double angle = failure_angle_deg(c, p);
         m["failure_angle_deg"] = std::isfinite(angle) ? Json(angle) : Json();
     }
     return m;
 }
 
 double failure_angle_deg(const Engine& e) {
+    return failure_angle_deg(e.config(), post_particles(e));
+}
+
+double failure_angle_deg(const Case& c, const PostParticles& p) {
     // In the initial configuration: per row of particles, the first moved particle from the
     // static side (smallest x0) marks the failure line; a least-squares line through those
     // points over the middle 80 % of the height gives the angle to the horizontal.
-    const ParticleStore& ps = e.particles();
-    const Case& c = e.config();
-    const FieldId fp = ps.require(field::pos), f0 = ps.require(field::pos0);
     const double thr = c.post.moved_threshold > 0 ? c.post.moved_threshold : c.dx;
     std::map<long, std::pair<double, double>> rows;  // row -> (min x0 of moved, max x0 of static)
     double ylo = INFINITY, yhi = -INFINITY;
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-        if (ps.kind[i] != Kind::soil) continue;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.kind[i] != Kind::soil) continue;
         double u2 = 0;
-        for (int d = 0; d < kDim; ++d) u2 += std::pow(ps.data(fp, d)[i] - ps.data(f0, d)[i], 2);
-        const double x0 = ps.data(f0, 0)[i], y0 = ps.data(f0, 1)[i];
+        for (int d = 0; d < kDim; ++d) u2 += std::pow(p.pos[d][i] - p.pos0[d][i], 2);
+        const double x0 = p.pos0[0][i], y0 = p.pos0[1][i];
         ylo = std::min(ylo, y0), yhi = std::max(yhi, y0);
-        auto [it, fresh] = rows.try_emplace(static_cast<long>(std::floor(y0 / c.dx)), INFINITY, -INFINITY);
-        if (std::sqrt(u2) > thr) it->second.first = std::min(it->second.first, x0);
-        else it->second.second = std::max(it->second.second, x0);
+        auto [it, fresh] =
+            rows.try_emplace(static_cast<long>(std::floor(y0 / c.dx)), INFINITY, -INFINITY);
+        if (std::sqrt(u2) > thr)
+            it->second.first = std::min(it->second.first, x0);
+        else
+            it->second.second = std::max(it->second.second, x0);
     }
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int n = 0;
@@ -140,7 +158,8 @@ VerificationResult verify_geostatic(const Engine& e) {
     r.kind = "geostatic";
     const ParticleStore& ps = e.particles();
     const Case& c = e.config();
-    const FieldId f0 = ps.require(field::pos0), fs = ps.require(field::stress), fv = ps.require(field::vel);
+    const FieldId f0 = ps.require(field::pos0), fs = ps.require(field::stress),
+                  fv = ps.require(field::vel);
     // The column: the bounding box of the soil (one rectangular body expected).
     Vec lo, hi;
     soil_box(e, lo, hi);
@@ -163,8 +182,8 @@ VerificationResult verify_geostatic(const Engine& e) {
         const double syy = -rho0 * g * (hi[kDim - 1] - y0);
         const double ref[3] = {k0 * syy, syy, k0 * syy};
         const double got[3] = {ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i]};
-        const bool interior = y0 > lo[kDim - 1] + margin && y0 < hi[kDim - 1] - margin && x0 > lo[0] + margin &&
-                              x0 < hi[0] - margin;
+        const bool interior = y0 > lo[kDim - 1] + margin && y0 < hi[kDim - 1] - margin &&
+                              x0 > lo[0] + margin && x0 < hi[0] - margin;
         double v2 = 0;
         for (int d = 0; d < kDim; ++d) v2 += std::pow(ps.data(fv, d)[i], 2);
         vmax = std::max(vmax, std::sqrt(v2));
@@ -184,7 +203,8 @@ VerificationResult verify_geostatic(const Engine& e) {
     std::ostringstream os;
     os.precision(3);
     os << "geostatic column H = " << H << " m: sigma_v(base) = " << scale / 1e3 << " kPa; " << n_in
-       << " interior particles (farther than " << c.verification.surface_margin_h << " h from a surface)";
+       << " interior particles (farther than " << c.verification.surface_margin_h
+       << " h from a surface)";
     r.lines.push_back(os.str());
     for (int k = 0; k < 3; ++k) {
         const double l2 = ref2[k] > 0 ? std::sqrt(sq[k] / ref2[k]) : NAN;
@@ -201,8 +221,9 @@ VerificationResult verify_geostatic(const Engine& e) {
         std::ostringstream l;
         l.precision(3);
         l << "  " << names[k] << ": L2 error over the interior " << 100 * l2 << " % (tolerance "
-          << 100 * c.verification.tolerance << " %) " << (ok ? "PASS" : "FAIL") << "; pointwise max "
-          << 100 * mx << " % of sigma_v(base) in the interior, " << 100 * ms << " % within the margin";
+          << 100 * c.verification.tolerance << " %) " << (ok ? "PASS" : "FAIL")
+          << "; pointwise max " << 100 * mx << " % of sigma_v(base) in the interior, " << 100 * ms
+          << " % within the margin";
         r.lines.push_back(l.str());
     }
     const double vlim = 1e-3 * std::sqrt(g * H);
@@ -213,7 +234,8 @@ VerificationResult verify_geostatic(const Engine& e) {
     r.passed = r.passed && settled;
     std::ostringstream l;
     l.precision(3);
-    l << "  settled: max |v| = " << vmax << " m/s (limit 1e-3 sqrt(g H) = " << vlim << ") " << (settled ? "PASS" : "FAIL");
+    l << "  settled: max |v| = " << vmax << " m/s (limit 1e-3 sqrt(g H) = " << vlim << ") "
+      << (settled ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
     r.values["passed"] = r.passed;
     return r;
@@ -263,9 +285,11 @@ VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSerie
     r.values["passed"] = r.passed;
     std::ostringstream l;
     l.precision(4);
-    l << "P-wave: arrivals " << tp[0] << " s at x = " << xp[0] << " m and " << tp[1] << " s at x = " << xp[1]
-      << " m: speed " << speed << " m/s vs Vp = sqrt((K + 4G/3)/rho) = " << vp << " m/s, error " << 100 * err
-      << " % (tolerance " << 100 * c.verification.tolerance << " %) " << (r.passed ? "PASS" : "FAIL");
+    l << "P-wave: arrivals " << tp[0] << " s at x = " << xp[0] << " m and " << tp[1]
+      << " s at x = " << xp[1] << " m: speed " << speed
+      << " m/s vs Vp = sqrt((K + 4G/3)/rho) = " << vp << " m/s, error " << 100 * err
+      << " % (tolerance " << 100 * c.verification.tolerance << " %) "
+      << (r.passed ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
     return r;
 }
@@ -279,10 +303,11 @@ VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorS
     std::vector<double> crossings;
     for (std::size_t k = 1; k < m->t.size(); ++k)
         if ((m->vy[k - 1] < 0) != (m->vy[k] < 0) && m->vy[k] != m->vy[k - 1])
-            crossings.push_back(m->t[k - 1] + (m->t[k] - m->t[k - 1]) * m->vy[k - 1] / (m->vy[k - 1] - m->vy[k]));
-    const double period = crossings.size() >= 3
-                              ? 2.0 * (crossings.back() - crossings.front()) / (crossings.size() - 1)
-                              : NAN;
+            crossings.push_back(m->t[k - 1] +
+                                (m->t[k] - m->t[k - 1]) * m->vy[k - 1] / (m->vy[k - 1] - m->vy[k]));
+    const double period = crossings.size() >= 3 ? 2.0 * (crossings.back() - crossings.front()) /
+                                                      (crossings.size() - 1)
+                                                : NAN;
     // Reference: Euler-Bernoulli clamped-free plate in plane strain,
     // omega^2 = E H^2 k^4 / (12 rho (1 - nu^2)), k L = 1.8751 (Gray et al. 2001).
     const int mat = e.particles().material[e.index_of(m->particle_id)];
@@ -302,14 +327,15 @@ VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorS
     std::ostringstream l;
     l.precision(4);
     l << "cantilever: period " << period << " s from " << crossings.size() << " zero crossings vs "
-      << "2 pi / sqrt(E H^2 k^4 / (12 rho (1 - nu^2))) = " << ref << " s (H = " << H << " m, L = "
-      << c.initial.cantilever_length << " m), error " << 100 * err << " % (tolerance "
+      << "2 pi / sqrt(E H^2 k^4 / (12 rho (1 - nu^2))) = " << ref << " s (H = " << H
+      << " m, L = " << c.initial.cantilever_length << " m), error " << 100 * err << " % (tolerance "
       << 100 * c.verification.tolerance << " %) " << (r.passed ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
     return r;
 }
 
-VerificationResult verify_harmonic_amplification(const Engine& e, const std::vector<MonitorSeries>& mons,
+VerificationResult verify_harmonic_amplification(const Engine& e,
+                                                 const std::vector<MonitorSeries>& mons,
                                                  const MonitorSeries& base) {
     // Steady-state surface/base amplitude ratio of a soil column on a rigid base under a
     // harmonic base motion: |H| = 1 / |cos(omega H / Vs)| (Kramer 1996, section 7.2).
@@ -330,7 +356,8 @@ VerificationResult verify_harmonic_amplification(const Engine& e, const std::vec
     auto amplitude = [&](const MonitorSeries& s) {
         double a = 0;
         for (std::size_t k = 0; k < s.t.size(); ++k)
-            if (s.t[k] >= c.verification.window[0] && s.t[k] <= c.verification.window[1]) a = std::max(a, std::abs(s.vx[k]));
+            if (s.t[k] >= c.verification.window[0] && s.t[k] <= c.verification.window[1])
+                a = std::max(a, std::abs(s.vx[k]));
         return a;
     };
     const double ratio = amplitude(*m) / amplitude(base);
@@ -342,15 +369,17 @@ VerificationResult verify_harmonic_amplification(const Engine& e, const std::vec
     r.values["passed"] = r.passed;
     std::ostringstream l;
     l.precision(4);
-    l << "shear column: surface/base velocity amplitude " << ratio << " over t = [" << c.verification.window[0]
-      << ", " << c.verification.window[1] << "] s vs 1/|cos(2 pi f H / Vs)| = " << ref << " (f = " << f
-      << " Hz, H = " << H << " m, Vs = " << vs << " m/s), error " << 100 * err << " % (tolerance "
+    l << "shear column: surface/base velocity amplitude " << ratio << " over t = ["
+      << c.verification.window[0] << ", " << c.verification.window[1]
+      << "] s vs 1/|cos(2 pi f H / Vs)| = " << ref << " (f = " << f << " Hz, H = " << H
+      << " m, Vs = " << vs << " m/s), error " << 100 * err << " % (tolerance "
       << 100 * c.verification.tolerance << " %) " << (r.passed ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
     return r;
 }
 
-VerificationResult verify_resonance(const Engine& e, const std::vector<MonitorSeries>& mons, const MonitorSeries& base) {
+VerificationResult verify_resonance(const Engine& e, const std::vector<MonitorSeries>& mons,
+                                    const MonitorSeries& base) {
     // First resonance of a uniform column on a rigid base, f1 = Vs / (4 H), from the peak of the
     // surface/base spectral ratio under a broadband (sweep) input; the peak's height measures
     // the damping, |H(f1)| ~ 2 / (pi xi) (Kramer 1996, section 7.2).
@@ -368,7 +397,8 @@ VerificationResult verify_resonance(const Engine& e, const std::vector<MonitorSe
     auto amplitude = [](const MonitorSeries& s, double f) {
         double re = 0, im = 0;
         for (std::size_t k = 1; k < s.t.size(); ++k) {
-            const double dt = s.t[k] - s.t[k - 1], tm = 0.5 * (s.t[k] + s.t[k - 1]), v = 0.5 * (s.vx[k] + s.vx[k - 1]);
+            const double dt = s.t[k] - s.t[k - 1], tm = 0.5 * (s.t[k] + s.t[k - 1]),
+                         v = 0.5 * (s.vx[k] + s.vx[k - 1]);
             re += v * std::cos(2 * std::numbers::pi * f * tm) * dt;
             im -= v * std::sin(2 * std::numbers::pi * f * tm) * dt;
         }
@@ -396,9 +426,9 @@ VerificationResult verify_resonance(const Engine& e, const std::vector<MonitorSe
     std::ostringstream l;
     l.precision(4);
     l << "resonance: surface/base spectral ratio peaks at " << best_f << " Hz (height " << best
-      << ", i.e. numerical damping xi = 2/(pi peak) = " << 100 * xi << " %) vs f1 = Vs/(4H) = " << f1
-      << " Hz, error " << 100 * err << " % (tolerance " << 100 * c.verification.tolerance << " %) "
-      << (r.passed ? "PASS" : "FAIL");
+      << ", i.e. numerical damping xi = 2/(pi peak) = " << 100 * xi
+      << " %) vs f1 = Vs/(4H) = " << f1 << " Hz, error " << 100 * err << " % (tolerance "
+      << 100 * c.verification.tolerance << " %) " << (r.passed ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
     return r;
 }
@@ -411,6 +441,1043 @@ VerificationResult verify(const Engine& e, const std::vector<MonitorSeries>& mon
     VerificationResult r;
     r.kind = "none";
     return r;
+}
+
+// ================================================================== particle data
+
+PostParticles post_particles(const Engine& e) {
+    const ParticleStore& ps = e.particles();
+    const std::size_t n = ps.size();
+    const FieldId fp = ps.require(field::pos), f0 = ps.require(field::pos0),
+                  fr = e.displacement_reference(), fv = ps.require(field::vel),
+                  fm = ps.require(field::mass), fs = ps.require(field::stress),
+                  frho = ps.require(field::rho), fe = ps.find(field::eps_p);
+    PostParticles p;
+    p.time = e.time();
+    p.has_eps_p = fe >= 0;
+    p.kind.resize(n), p.group.resize(n), p.material.resize(n), p.mass.resize(n),
+        p.density.resize(n);
+    p.eps_p.assign(n, 0.0);
+    for (int d = 0; d < kDim; ++d)
+        p.pos[d].resize(n), p.pos0[d].resize(n), p.u[d].resize(n), p.vel[d].resize(n);
+    for (auto& s : p.stress) s.resize(n);
+    // Original-id order, as particles/final.csv: sums then run in the same order either way.
+    std::vector<std::uint32_t> by_id(n);
+    for (std::size_t i = 0; i < n; ++i) by_id[ps.id[i]] = static_cast<std::uint32_t>(i);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t i = by_id[k];
+        p.kind[k] = ps.kind[i];
+        p.group[k] = e.group_name(i);
+        p.material[k] = ps.kind[i] == Kind::soil ? ps.material[i] : -1;
+        for (int d = 0; d < kDim; ++d) {
+            p.pos[d][k] = ps.data(fp, d)[i];
+            p.pos0[d][k] = ps.data(f0, d)[i];
+            p.u[d][k] = ps.data(fp, d)[i] - ps.data(fr, d)[i];
+            p.vel[d][k] = ps.data(fv, d)[i];
+        }
+        p.mass[k] = ps.data(fm)[i];
+        p.density[k] = ps.data(frho)[i];
+        for (int s = 0; s < 4; ++s) p.stress[s][k] = ps.data(fs, s)[i];
+        if (fe >= 0) p.eps_p[k] = ps.data(fe)[i];
+    }
+    return p;
+}
+
+namespace {
+
+std::vector<std::string> split_csv(const std::string& line) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (true) {
+        const auto comma = line.find(',', start);
+        out.push_back(
+            line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    if (!out.empty() && !out.back().empty() && out.back().back() == '\r') out.back().pop_back();
+    return out;
+}
+
+double to_number(const std::string& s, const std::filesystem::path& file, std::size_t line,
+                 const std::string& col) {
+    double v = 0;
+    const char* b = s.data();
+    const char* end = s.data() + s.size();
+    const auto [ptr, ec] = std::from_chars(b, end, v);
+    if (ec != std::errc() || ptr != end || s.empty())
+        throw InputError(file.string() + ":" + std::to_string(line) + ": column " + col + ": \"" +
+                         s + "\" is not a number");
+    return v;
+}
+
+std::vector<std::string> read_lines(const std::filesystem::path& file) {
+    std::ifstream in(file);
+    if (!in) throw InputError(file.string() + ": cannot open (is this a finished run directory?)");
+    std::vector<std::string> lines;
+    std::string l;
+    while (std::getline(in, l)) lines.push_back(l);
+    if (lines.empty()) throw InputError(file.string() + ": empty file");
+    return lines;
+}
+
+std::map<std::string, std::size_t> header_columns(const std::vector<std::string>& cols) {
+    std::map<std::string, std::size_t> m;
+    for (std::size_t i = 0; i < cols.size(); ++i) m.emplace(cols[i], i);
+    return m;
+}
+
+std::size_t need_column(const std::map<std::string, std::size_t>& h, const std::string& name,
+                        const std::filesystem::path& file) {
+    const auto it = h.find(name);
+    if (it == h.end())
+        throw InputError(file.string() + ": the header has no column '" + name + "'");
+    return it->second;
+}
+
+}  // namespace
+
+PostParticles read_particles_csv(const std::filesystem::path& file, const Case& c) {
+    if (kDim != 2) throw InputError(file.string() + ": reading particles back is 2D only");
+    const auto lines = read_lines(file);
+    const auto h = header_columns(split_csv(lines[0]));
+    const char* names[] = {"kind", "material", "x",       "y",   "x0",  "y0",  "ux",  "uy",
+                           "vx",   "vy",       "density", "sxx", "syy", "szz", "sxy", "eps_p"};
+    std::size_t col[16];
+    for (int k = 0; k < 16; ++k) col[k] = need_column(h, names[k], file);
+    PostParticles p;
+    const double vol = std::pow(c.dx, kDim);  // as the engine sets the mass
+    for (std::size_t ln = 1; ln < lines.size(); ++ln) {
+        if (lines[ln].empty()) continue;
+        const auto f = split_csv(lines[ln]);
+        if (f.size() < h.size())
+            throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": " +
+                             std::to_string(f.size()) + " columns, the header has " +
+                             std::to_string(h.size()));
+        const std::string& kind = f[col[0]];
+        Kind k = Kind::soil;
+        if (kind == "soil")
+            k = Kind::soil;
+        else if (kind == "wall")
+            k = Kind::wall;
+        else if (kind == "fixity")
+            k = Kind::fixity;
+        else if (kind == "free_field")
+            k = Kind::free_field;
+        else
+            throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": kind \"" + kind +
+                             "\" is not soil, wall, fixity or free_field");
+        p.kind.push_back(k);
+        p.group.push_back(f[col[1]]);
+        int mat = -1;
+        if (k == Kind::soil) {
+            mat = c.material_index(f[col[1]]);
+            if (mat < 0)
+                throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": material \"" +
+                                 f[col[1]] + "\" is not a material of resolved.toml");
+        }
+        p.material.push_back(mat);
+        double v[16];
+        for (int j = 2; j < 16; ++j) v[j] = to_number(f[col[j]], file, ln + 1, names[j]);
+        for (int d = 0; d < 2; ++d) {
+            p.pos[d].push_back(v[2 + d]);
+            p.pos0[d].push_back(v[4 + d]);
+            p.u[d].push_back(v[6 + d]);
+            p.vel[d].push_back(v[8 + d]);
+        }
+        p.density.push_back(v[10]);
+        for (int s = 0; s < 4; ++s) p.stress[s].push_back(v[11 + s]);
+        p.eps_p.push_back(v[15]);
+        p.has_eps_p = p.has_eps_p || v[15] != 0;
+        p.mass.push_back(mat >= 0 ? c.materials[mat].density * vol : 0.0);
+    }
+    if (p.size() == 0) throw InputError(file.string() + ": no particles");
+    return p;
+}
+
+std::vector<MonitorSeries> read_monitors_csv(const std::filesystem::path& file, const Case& c,
+                                             MonitorSeries& base) {
+    const auto lines = read_lines(file);
+    const auto h = header_columns(split_csv(lines[0]));
+    const char* names[] = {"time_s", "monitor", "x_m",    "y_m",     "ux_m",
+                           "uy_m",   "vx_m_s",  "vy_m_s", "ax_m_s2", "ay_m_s2"};
+    std::size_t col[10];
+    for (int k = 0; k < 10; ++k) col[k] = need_column(h, names[k], file);
+    std::vector<MonitorSeries> mons;
+    std::map<std::string, std::size_t> index;
+    for (const auto& m : c.monitors) {
+        index[m.name] = mons.size();
+        mons.push_back({});
+        mons.back().name = m.name;
+    }
+    base = MonitorSeries{};
+    for (std::size_t ln = 1; ln < lines.size(); ++ln) {
+        if (lines[ln].empty()) continue;
+        const auto f = split_csv(lines[ln]);
+        if (f.size() < h.size())
+            throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": " +
+                             std::to_string(f.size()) + " columns, the header has " +
+                             std::to_string(h.size()));
+        const std::string& name = f[col[1]];
+        MonitorSeries* m = nullptr;
+        if (name == "base_input")
+            m = &base, base.name = name;
+        else if (auto it = index.find(name); it != index.end())
+            m = &mons[it->second];
+        else
+            throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": monitor \"" + name +
+                             "\" is not a monitor of resolved.toml");
+        double v[10];
+        for (int j = 0; j < 10; ++j)
+            if (j != 1) v[j] = to_number(f[col[j]], file, ln + 1, names[j]);
+        m->t.push_back(v[0]), m->x.push_back(v[2]), m->y.push_back(v[3]), m->ux.push_back(v[4]);
+        m->uy.push_back(v[5]), m->vx.push_back(v[6]), m->vy.push_back(v[7]), m->ax.push_back(v[8]);
+        m->ay.push_back(v[9]);
+    }
+    return mons;
+}
+
+std::vector<double> particle_quantity(const PostParticles& p, const std::string& name) {
+    const std::size_t n = p.size();
+    std::vector<double> q(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (name == "displacement") {
+            double s = 0;
+            for (int d = 0; d < kDim; ++d) s += p.u[d][i] * p.u[d][i];
+            q[i] = std::sqrt(s);
+        } else if (name == "ux")
+            q[i] = p.u[0][i];
+        else if (name == "uy")
+            q[i] = p.u[1][i];
+        else if (name == "vx")
+            q[i] = p.vel[0][i];
+        else if (name == "vy")
+            q[i] = p.vel[1][i];
+        else if (name == "speed")
+            q[i] = std::hypot(p.vel[0][i], p.vel[1][i]);
+        else if (name == "density")
+            q[i] = p.density[i];
+        else if (name == "sxx")
+            q[i] = p.stress[0][i];
+        else if (name == "syy")
+            q[i] = p.stress[1][i];
+        else if (name == "szz")
+            q[i] = p.stress[2][i];
+        else if (name == "sxy")
+            q[i] = p.stress[3][i];
+        else if (name == "pressure")
+            q[i] = -(p.stress[0][i] + p.stress[1][i] + p.stress[2][i]) / 3.0;
+        else if (name == "eps_p")
+            q[i] = p.eps_p[i];
+    }
+    return q;
+}
+
+// ================================================================== limit equilibrium of a slope
+
+namespace {
+
+// The upper outline of a polygon from its leftmost to its rightmost vertex, as a slope
+// surface (x strictly increasing). Empty, with the reason, when there is none.
+std::vector<SectionPoint> upper_outline(const std::vector<Vec>& poly, std::string& why) {
+    const std::size_t n = poly.size();
+    const int up = kDim - 1;
+    double xmin = INFINITY, xmax = -INFINITY;
+    for (const auto& v : poly) xmin = std::min(xmin, v[0]), xmax = std::max(xmax, v[0]);
+    const double eps = 1e-9 * std::max(1.0, xmax - xmin);
+    std::size_t a = n, b = n;  // the highest vertex at xmin, at xmax
+    for (std::size_t i = 0; i < n; ++i) {
+        if (std::abs(poly[i][0] - xmin) <= eps && (a == n || poly[i][up] > poly[a][up])) a = i;
+        if (std::abs(poly[i][0] - xmax) <= eps && (b == n || poly[i][up] > poly[b][up])) b = i;
+    }
+    // Counter-clockwise, the upper chain runs from b to a; clockwise from a to b.
+    const bool ccw = polygon_area(poly) > 0;
+    std::vector<SectionPoint> chain;
+    for (std::size_t i = ccw ? b : a;; i = (i + 1) % n) {
+        chain.push_back({poly[i][0], poly[i][up]});
+        if (i == (ccw ? a : b)) break;
+    }
+    if (ccw) std::reverse(chain.begin(), chain.end());
+    for (std::size_t i = 1; i < chain.size(); ++i)
+        if (!(chain[i].x > chain[i - 1].x + eps)) {
+            why = "its upper outline has a vertical or overhanging part";
+            return {};
+        }
+    int rises = 0, falls = 0;
+    for (std::size_t i = 1; i < chain.size(); ++i)
+        rises += chain[i].y > chain[i - 1].y + eps, falls += chain[i].y < chain[i - 1].y - eps;
+    if (rises == 0 && falls == 0) {
+        why = "its upper outline is level (no slope face)";
+        return {};
+    }
+    if (rises > 0 && falls > 0) {
+        why = "its upper outline rises and falls (not a single slope)";
+        return {};
+    }
+    return chain;
+}
+
+}  // namespace
+
+SlopeLimitEquilibrium slope_limit_equilibrium(const Case& c) {
+    SlopeLimitEquilibrium le;
+    const double g = std::abs(c.gravity[kDim - 1]);
+    if (!(g > 0)) {
+        le.reason = "no gravity";
+        return le;
+    }
+    // The body of largest area whose upper outline is a slope.
+    double best_area = 0;
+    std::string reasons;
+    for (const auto& b : c.bodies) {
+        std::string why;
+        const auto surface = upper_outline(b.polygon, why);
+        if (surface.empty()) {
+            reasons += (reasons.empty() ? "" : "; ") +
+                       std::string("body ").append(b.name).append(": ").append(why);
+            continue;
+        }
+        const int mat = c.material_index(b.material);
+        const MaterialCase& m = c.materials[mat];
+        const ParamValues* strength = nullptr;
+        if (auto it = m.params.find("drucker_prager"); it != m.params.end()) strength = &it->second;
+        for (const auto& [model, pv] : m.params)
+            if (!strength && pv.has("friction_angle") && pv.has("cohesion")) strength = &pv;
+        if (!strength || !strength->has("friction_angle") || !strength->has("cohesion")) {
+            reasons += (reasons.empty() ? "" : "; ") +
+                       std::string("body ").append(b.name).append(
+                           ": its material has no friction_angle and cohesion "
+                           "(no strength model, e.g. elastic only)");
+            continue;
+        }
+        const double area = std::abs(polygon_area(b.polygon));
+        if (area <= best_area) continue;
+        best_area = area;
+        SlopeSection s;
+        s.surface = surface;
+        s.y_base = INFINITY;
+        for (const auto& v : b.polygon) s.y_base = std::min(s.y_base, v[kDim - 1]);
+        s.gamma = m.density * g;
+        s.c = strength->real("cohesion");
+        s.phi = strength->real("friction_angle");  // declared in deg, held in rad
+        le.section = s;
+        le.body = b.name;
+        le.applicable = true;
+    }
+    if (!le.applicable) {
+        le.reason = reasons.empty() ? "no body" : reasons;
+        return le;
+    }
+    const SlopeSection& s = le.section;
+    const SectionPoint toe = s.toe(), crest = s.crest();
+    le.height = crest.y - toe.y;
+    le.angle_deg = std::atan2(le.height, std::abs(crest.x - toe.x)) * 180.0 / std::numbers::pi;
+    try {
+        s.validate();
+        BishopOptions opt;
+        le.critical = bishop_search(s, opt);
+        if (!le.critical.ok()) {
+            le.applicable = false;
+            le.reason = "no valid slip circle found";
+            return le;
+        }
+        le.culmann_height =
+            culmann_critical_height(s.c, s.gamma, s.phi, le.angle_deg * std::numbers::pi / 180.0);
+        le.k_h = c.post.seismic_coefficient;
+        if (le.k_h > 0) {
+            BishopOptions o = opt;
+            o.k_h = le.k_h;
+            le.pseudo = bishop_search(s, o);
+        }
+        le.k_y = le.critical.fs > 1 ? yield_coefficient(s, opt, 1e-4) : 0.0;
+    } catch (const std::exception& e) {
+        le.applicable = false;
+        le.reason = e.what();
+    }
+    return le;
+}
+
+// ================================================================== slip surfaces
+
+namespace {
+
+using Cell = std::pair<long, long>;
+struct CellHash {
+    std::size_t operator()(const Cell& c) const {
+        return std::hash<long>()(c.first) * 1000003u ^ std::hash<long>()(c.second);
+    }
+};
+
+// Initial-lattice cells of the soil particles: neighbours in the initial configuration.
+std::unordered_map<Cell, std::size_t, CellHash> soil_lattice(const PostParticles& p, double dx) {
+    std::unordered_map<Cell, std::size_t, CellHash> cells;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.kind[i] == Kind::soil)
+            cells.emplace(Cell{static_cast<long>(std::floor(p.pos0[0][i] / dx)),
+                               static_cast<long>(std::floor(p.pos0[kDim - 1][i] / dx))},
+                          i);
+    return cells;
+}
+
+Cell cell_of(const PostParticles& p, std::size_t i, double dx) {
+    return {static_cast<long>(std::floor(p.pos0[0][i] / dx)),
+            static_cast<long>(std::floor(p.pos0[kDim - 1][i] / dx))};
+}
+
+// Maximum engineering shear strain from the displacement field, small strain:
+// gamma_max = sqrt((e_xx - e_yy)^2 + 4 e_xy^2), with grad u fitted by least squares to the
+// displacements of the (up to 8) lattice neighbours in the initial configuration.
+std::vector<double> shear_strain_from_displacement(
+    const PostParticles& p, double dx,
+    const std::unordered_map<Cell, std::size_t, CellHash>& cells) {
+    std::vector<double> g(p.size(), 0.0);
+    const int up = kDim - 1;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.kind[i] != Kind::soil) continue;
+        const Cell ci = cell_of(p, i, dx);
+        double A[2][2] = {}, B[2][2] = {};  // sum dX dX^T, sum du dX^T
+        for (long di = -1; di <= 1; ++di)
+            for (long dj = -1; dj <= 1; ++dj) {
+                if (!di && !dj) continue;
+                const auto it = cells.find({ci.first + di, ci.second + dj});
+                if (it == cells.end()) continue;
+                const std::size_t j = it->second;
+                const double X[2] = {p.pos0[0][j] - p.pos0[0][i], p.pos0[up][j] - p.pos0[up][i]};
+                const double U[2] = {p.u[0][j] - p.u[0][i], p.u[up][j] - p.u[up][i]};
+                for (int a = 0; a < 2; ++a)
+                    for (int b = 0; b < 2; ++b) A[a][b] += X[a] * X[b], B[a][b] += U[a] * X[b];
+            }
+        const double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
+        if (!(std::abs(det) > 1e-6 * dx * dx * dx * dx)) continue;  // neighbours on a line
+        const double inv[2][2] = {{A[1][1] / det, -A[0][1] / det}, {-A[1][0] / det, A[0][0] / det}};
+        double G[2][2];
+        for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 2; ++b) G[a][b] = B[a][0] * inv[0][b] + B[a][1] * inv[1][b];
+        const double exx = G[0][0], eyy = G[1][1], exy = 0.5 * (G[0][1] + G[1][0]);
+        g[i] = std::sqrt((exx - eyy) * (exx - eyy) + 4 * exy * exy);
+    }
+    return g;
+}
+
+// The largest 8-connected group of flagged soil particles on the initial lattice, then per
+// lattice column: without `ridge`, its lowest member (column centre, bottom of that
+// particle's cell: the boundary of the region); with `ridge`, its member of largest ridge
+// value (column centre, that particle's centre: the crest of the shear band).
+SlipSurface lowest_boundary(const std::string& method, const PostParticles& p, double dx,
+                            const std::vector<std::uint8_t>& flag,
+                            const std::unordered_map<Cell, std::size_t, CellHash>& cells,
+                            const std::vector<double>* ridge = nullptr) {
+    SlipSurface s;
+    s.method = method;
+    std::vector<int> comp(p.size(), -1);
+    std::vector<std::size_t> sizes;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (!flag[i] || comp[i] >= 0) continue;
+        const int id = static_cast<int>(sizes.size());
+        std::size_t count = 0;
+        std::vector<std::size_t> stack{i};
+        comp[i] = id;
+        while (!stack.empty()) {
+            const std::size_t k = stack.back();
+            stack.pop_back();
+            ++count;
+            const Cell ck = cell_of(p, k, dx);
+            for (long di = -1; di <= 1; ++di)
+                for (long dj = -1; dj <= 1; ++dj) {
+                    const auto it = cells.find({ck.first + di, ck.second + dj});
+                    if (it == cells.end() || !flag[it->second] || comp[it->second] >= 0) continue;
+                    comp[it->second] = id;
+                    stack.push_back(it->second);
+                }
+        }
+        sizes.push_back(count);
+    }
+    if (sizes.empty()) return s;
+    const int big = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+    std::map<long, std::size_t> pick;  // column -> particle
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (comp[i] != big) continue;
+        const long col = cell_of(p, i, dx).first;
+        auto [it, fresh] = pick.try_emplace(col, i);
+        const std::size_t j = it->second;
+        if (fresh) continue;
+        const bool better =
+            ridge ? (*ridge)[i] > (*ridge)[j] ||
+                        ((*ridge)[i] == (*ridge)[j] && p.pos0[kDim - 1][i] < p.pos0[kDim - 1][j])
+                  : p.pos0[kDim - 1][i] < p.pos0[kDim - 1][j];
+        if (better) it->second = i;
+    }
+    for (const auto& [col, i] : pick)
+        s.x.push_back((col + 0.5) * dx),
+            s.y.push_back(p.pos0[kDim - 1][i] - (ridge ? 0.0 : 0.5 * dx));
+    return s;
+}
+
+// Soil particles above a polyline (in its columns, at or above its y there).
+std::vector<std::uint8_t> mass_above(const PostParticles& p, double dx, const SlipSurface& s) {
+    std::map<long, double> at;
+    for (std::size_t k = 0; k < s.x.size(); ++k)
+        at[static_cast<long>(std::floor(s.x[k] / dx))] = s.y[k];
+    std::vector<std::uint8_t> m(p.size(), 0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.kind[i] != Kind::soil) continue;
+        const auto it = at.find(cell_of(p, i, dx).first);
+        m[i] = it != at.end() && p.pos0[kDim - 1][i] >= it->second;
+    }
+    return m;
+}
+
+double iou(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+    std::size_t both = 0, any = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) both += a[i] && b[i], any += a[i] || b[i];
+    return any ? static_cast<double>(both) / static_cast<double>(any) : NAN;
+}
+
+Json num(double v) {
+    return std::isfinite(v) ? Json(v) : Json();
+}
+
+// Base acceleration (downslope positive) resampled at a uniform step for the sliding block.
+std::vector<double> uniform_samples(const std::vector<double>& t, const std::vector<double>& a,
+                                    double& dt) {
+    dt = t.size() > 1 ? (t.back() - t.front()) / static_cast<double>(t.size() - 1) : 0.0;
+    std::vector<double> out(t.size());
+    std::size_t j = 0;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+        const double tk = t.front() + dt * static_cast<double>(k);
+        while (j + 2 < t.size() && t[j + 1] < tk) ++j;
+        if (j + 1 >= t.size()) {
+            out[k] = a[j];
+            continue;
+        }
+        const double w =
+            t[j + 1] > t[j] ? std::clamp((tk - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0) : 0.0;
+        out[k] = (1 - w) * a[j] + w * a[j + 1];
+    }
+    return out;
+}
+
+}  // namespace
+
+PostResult post_process(const Case& c, const PostParticles& p,
+                        const std::vector<MonitorSeries>& monitors, const MonitorSeries& base,
+                        const SlopeLimitEquilibrium& le) {
+    PostResult r;
+    r.le = le;
+    r.metrics = run_metrics(c, p);
+    Json& m = r.metrics;
+    const bool shaken = !base.t.empty();
+    if (shaken && !monitors.empty()) {
+        // PGA from the sampled horizontal velocity, low-passed at [post] pga_lowpass_hz and
+        // differenced, for the base and every monitor alike: particle accelerations carry
+        // particle-scale noise that no accelerometer would record.
+        const double fc = c.post.pga_lowpass_hz;
+        const double pga_in = peak_acceleration(base.t, base.vx, fc);
+        m["pga_lowpass_hz"] = fc;
+        m["pga_input_m_s2"] = pga_in;
+        for (const auto& mon : monitors) {
+            const double pga = peak_acceleration(mon.t, mon.vx, fc);
+            m["pga_m_s2"][mon.name] = pga;
+            m["pga_amplification"][mon.name] = pga_in > 0 ? pga / pga_in : 0.0;
+        }
+    }
+
+    // ---- slip surfaces (in the initial configuration)
+    const double dx = c.dx;
+    const auto cells = soil_lattice(p, dx);
+    r.strain_field = p.has_eps_p ? "eps_p" : "shear_strain";
+    r.shear_strain = p.has_eps_p ? p.eps_p : shear_strain_from_displacement(p, dx, cells);
+    std::vector<double> soil_strain;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.kind[i] != Kind::soil)
+            r.shear_strain[i] = 0;
+        else
+            soil_strain.push_back(r.shear_strain[i]);
+    }
+    double p99 = 0;
+    if (!soil_strain.empty()) {
+        const std::size_t k =
+            std::min(soil_strain.size() - 1, static_cast<std::size_t>(0.99 * soil_strain.size()));
+        std::nth_element(soil_strain.begin(), soil_strain.begin() + static_cast<std::ptrdiff_t>(k),
+                         soil_strain.end());
+        p99 = soil_strain[k];
+    }
+    r.strain_threshold = c.post.slip_strain > 0 ? c.post.slip_strain : 0.5 * p99;
+    const double thr = c.post.slip_threshold;
+    r.sheared.assign(p.size(), 0);
+    r.moved.assign(p.size(), 0);
+    std::size_t n_moved = 0;
+    double umax_moved = 0, usum_moved = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.kind[i] != Kind::soil) continue;
+        r.sheared[i] = r.strain_threshold > 0 && r.shear_strain[i] >= r.strain_threshold;
+        double u2 = 0;
+        for (int d = 0; d < kDim; ++d) u2 += p.u[d][i] * p.u[d][i];
+        r.moved[i] = u2 > thr * thr;
+        if (r.moved[i])
+            ++n_moved, umax_moved = std::max(umax_moved, std::sqrt(u2)),
+                       usum_moved += std::sqrt(u2);
+    }
+    r.by_strain = lowest_boundary("max_shear_strain", p, dx, r.sheared, cells, &r.shear_strain);
+    r.by_displacement = lowest_boundary("displacement", p, dx, r.moved, cells);
+    {
+        Json& s = m["slip_surface"];
+        s["strain_field"] = r.strain_field;
+        s["strain_threshold"] = r.strain_threshold;
+        s["displacement_threshold_m"] = thr;
+        s["points_max_shear_strain"] = r.by_strain.x.size();
+        s["points_displacement"] = r.by_displacement.x.size();
+        std::map<long, double> ya;
+        for (std::size_t k = 0; k < r.by_strain.x.size(); ++k)
+            ya[static_cast<long>(std::floor(r.by_strain.x[k] / dx))] = r.by_strain.y[k];
+        double sum = 0, mx = 0, lo = INFINITY, hi = -INFINITY;
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < r.by_displacement.x.size(); ++k) {
+            const auto it = ya.find(static_cast<long>(std::floor(r.by_displacement.x[k] / dx)));
+            if (it == ya.end()) continue;
+            const double d = std::abs(it->second - r.by_displacement.y[k]);
+            sum += d, mx = std::max(mx, d), ++n;
+            lo = std::min(lo, r.by_displacement.x[k]), hi = std::max(hi, r.by_displacement.x[k]);
+        }
+        s["common_columns"] = n;
+        s["common_x_m"] = n ? Json(Json::Array{lo, hi}) : Json();
+        s["mean_vertical_distance_m"] = n ? Json(sum / static_cast<double>(n)) : Json();
+        s["max_vertical_distance_m"] = n ? Json(mx) : Json();
+        const auto mass_a = mass_above(p, dx, r.by_strain),
+                   mass_b = mass_above(p, dx, r.by_displacement);
+        s["iou"] = num(iou(mass_a, mass_b));
+        if (le.applicable && !r.by_displacement.x.empty()) {
+            // Against the critical Bishop circle: the arc under the displacement surface, and the
+            // soil inside the circle (the Bishop slip mass) against the soil above that surface.
+            const SlipCircle& cc = le.critical.circle;
+            double bsum = 0;
+            std::size_t bn = 0;
+            for (std::size_t k = 0; k < r.by_displacement.x.size(); ++k) {
+                const double x = r.by_displacement.x[k];
+                if (x < le.critical.x_entry || x > le.critical.x_exit) continue;
+                const double arc =
+                    cc.yc - std::sqrt(std::max(0.0, cc.R * cc.R - (x - cc.xc) * (x - cc.xc)));
+                bsum += std::abs(arc - r.by_displacement.y[k]), ++bn;
+            }
+            std::vector<std::uint8_t> inside(p.size(), 0);
+            for (std::size_t i = 0; i < p.size(); ++i)
+                inside[i] = p.kind[i] == Kind::soil &&
+                            std::hypot(p.pos0[0][i] - cc.xc, p.pos0[kDim - 1][i] - cc.yc) < cc.R;
+            s["bishop_mean_vertical_distance_m"] =
+                bn ? Json(bsum / static_cast<double>(bn)) : Json();
+            s["bishop_iou"] = num(iou(inside, mass_b));
+        }
+    }
+
+    // ---- limit equilibrium and the Newmark sliding block
+    if (le.applicable) {
+        Json& l = m["limit_equilibrium"];
+        l["applicable"] = true;
+        l["body"] = le.body;
+        l["height_m"] = le.height;
+        l["angle_deg"] = le.angle_deg;
+        l["cohesion_Pa"] = le.section.c;
+        l["friction_angle_deg"] = le.section.phi * 180.0 / std::numbers::pi;
+        l["unit_weight_N_m3"] = le.section.gamma;
+        l["fs_static"] = le.critical.fs;
+        l["k_h"] = le.k_h;
+        l["fs_pseudo_static"] = le.pseudo && le.pseudo->ok() ? Json(le.pseudo->fs) : Json();
+        l["k_y"] = le.k_y;
+        l["circle"]["xc"] = le.critical.circle.xc;
+        l["circle"]["yc"] = le.critical.circle.yc;
+        l["circle"]["R"] = le.critical.circle.R;
+        l["circle"]["x_entry"] = le.critical.x_entry;
+        l["circle"]["x_exit"] = le.critical.x_exit;
+        l["culmann_critical_height_m"] = num(le.culmann_height);
+
+        Json& nm = m["newmark"];
+        const double g = std::abs(c.gravity[kDim - 1]);
+        const double a_y = le.k_y * g;
+        double pga = 0;
+        for (double a : base.ax) pga = std::max(pga, std::abs(a));
+        nm["k_y"] = le.k_y;
+        nm["a_y_m_s2"] = a_y;
+        nm["pga_input_g"] = pga / g;
+        Json d;  // null: n/a
+        std::string note;
+        if (!(le.critical.fs > 1)) {
+            note = "n/a: FS_static <= 1, the slope fails under gravity alone";
+        } else if (!shaken) {
+            d = 0.0, note = "no ground motion";
+        } else if (a_y >= pga) {
+            d = 0.0, note = "k_y >= PGA/g: the block never slides";
+        } else {
+            // Horizontal base acceleration; the inertial force -m a pushes the block towards
+            // the toe when a points away from it.
+            const double dir = le.section.rises_to_the_right() ? 1.0 : -1.0;
+            std::vector<double> a(base.ax.size());
+            for (std::size_t k = 0; k < a.size(); ++k) a[k] = dir * base.ax[k];
+            double dt = 0;
+            const auto au = uniform_samples(base.t, a, dt);
+            if (dt > 0) {
+                const NewmarkResult nr = newmark_sliding_block(au, dt, a_y);
+                d = nr.d_permanent;
+                nm["episodes"] = nr.episodes;
+                note = "one-way (downslope) sliding on the recorded horizontal base acceleration";
+            } else {
+                note = "n/a: base record too short";
+            }
+        }
+        nm["note"] = note;
+        r.newmark_note = note;
+        nm["sph_sliding_mass_max_displacement_m"] = n_moved ? Json(umax_moved) : Json(0.0);
+        nm["sph_sliding_mass_mean_displacement_m"] =
+            n_moved ? Json(usum_moved / static_cast<double>(n_moved)) : Json();
+        m["newmark_displacement_m"] = d;
+        m["sliding_mass_max_displacement_m"] = umax_moved;
+    } else {
+        m["limit_equilibrium"]["applicable"] = false;
+        m["limit_equilibrium"]["reason"] = le.reason;
+    }
+    return r;
+}
+
+// ================================================================== files
+
+namespace {
+
+std::string fmt(double v, const char* f = "%.4g") {
+    if (!std::isfinite(v)) return "n/a";
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+const char* unit_of_field(const std::string& f) {
+    if (f == "displacement" || f == "ux" || f == "uy") return "m";
+    if (f == "vx" || f == "vy" || f == "speed") return "m/s";
+    if (f == "density") return "kg/m^3";
+    if (f == "eps_p") return "-";
+    return "Pa";
+}
+
+double metric(const Json& m, const std::string& key) {
+    const Json* j = m.find(key);
+    return j ? j->number() : NAN;
+}
+
+std::string report_md(const Case& c, const PostResult& r, const std::string& status) {
+    const Json& m = r.metrics;
+    std::ostringstream os;
+    os << "# " << c.name << "\n\nStatus: " << status << ". Displacement is measured from the "
+       << "displacement reference (the end of a stage with reset_displacement, else the "
+          "start).\n\n";
+    os << "## Metrics\n\n| metric | value |\n|---|---|\n";
+    os << "| max_displacement_m | " << fmt(metric(m, "max_displacement_m")) << " |\n";
+    os << "| influence_range_m (max horizontal displacement) | "
+       << fmt(metric(m, "influence_range_m")) << " |\n";
+    os << "| runout_m | " << fmt(metric(m, "runout_m")) << " |\n";
+    os << "| final_height_m | " << fmt(metric(m, "final_height_m")) << " |\n";
+    for (double thr : c.post.thresholds) {
+        char key[32];
+        std::snprintf(key, sizeof key, "%g", thr);
+        const Json* sv = m.find("sliding_volume_m3");
+        const Json* v = sv ? sv->find(key) : nullptr;
+        os << "| sliding_volume_m3 at " << key << " m | " << fmt(v ? v->number() : NAN) << " |\n";
+    }
+    if (const Json* p = m.find("pga_input_m_s2"))
+        os << "| pga_input_m_s2 | " << fmt(p->number()) << " |\n";
+    const Json& s = *m.find("slip_surface");
+    os << "\n## Slip surfaces\n\nBy maximum shear strain (" << r.strain_field
+       << " >= " << fmt(r.strain_threshold) << ", " << r.by_strain.x.size()
+       << " columns) and by displacement (|u| > " << fmt(c.post.slip_threshold) << " m, "
+       << r.by_displacement.x.size()
+       << " columns), in the initial configuration, over the largest connected region of each: per "
+          "lattice "
+          "column the particle of largest strain (the crest of the shear band), and the bottom of "
+          "the lowest moved "
+          "particle (slip_surface.csv, slip_surfaces.png).\n\n";
+    os << "| overlap | value |\n|---|---|\n";
+    os << "| common columns | " << fmt(metric(s, "common_columns"), "%.0f") << " |\n";
+    os << "| mean vertical distance (m) | " << fmt(metric(s, "mean_vertical_distance_m")) << " |\n";
+    os << "| max vertical distance (m) | " << fmt(metric(s, "max_vertical_distance_m")) << " |\n";
+    os << "| IoU of the soil above each | " << fmt(metric(s, "iou")) << " |\n";
+    const SlopeLimitEquilibrium& le = r.le;
+    os << "\n## Limit equilibrium (Bishop simplified, critical circle by grid search)\n\n";
+    if (!le.applicable) {
+        os << "Not applicable: " << le.reason << ".\n";
+        return os.str();
+    }
+    os << "Body `" << le.body << "`: H = " << fmt(le.height) << " m at " << fmt(le.angle_deg)
+       << " deg, c = " << fmt(le.section.c)
+       << " Pa, phi = " << fmt(le.section.phi * 180 / std::numbers::pi)
+       << " deg, gamma = " << fmt(le.section.gamma) << " N/m^3.\n\n| result | value |\n|---|---|\n";
+    os << "| FS static | " << fmt(le.critical.fs) << " |\n";
+    os << "| FS pseudo-static (k_h = " << fmt(le.k_h) << ") | "
+       << (le.pseudo && le.pseudo->ok() ? fmt(le.pseudo->fs) : std::string("n/a")) << " |\n";
+    os << "| k_y (FS = 1) | " << fmt(le.k_y) << " |\n";
+    os << "| critical circle centre (m) | (" << fmt(le.critical.circle.xc) << ", "
+       << fmt(le.critical.circle.yc) << ") |\n| radius (m) | " << fmt(le.critical.circle.R)
+       << " |\n| enters / exits at x (m) | " << fmt(le.critical.x_entry) << " / "
+       << fmt(le.critical.x_exit) << " |\n";
+    os << "| Culmann critical height (m) | " << fmt(le.culmann_height) << " |\n";
+    os << "\n## SPH against limit equilibrium\n\n";
+    const double umax = metric(m, "max_displacement_m");
+    os << "Bishop says the slope " << (le.critical.fs > 1 ? "stands" : "fails")
+       << " under gravity (FS " << fmt(le.critical.fs) << "); SPH's largest displacement is "
+       << fmt(umax) << " m (" << fmt(100 * umax / le.height, "%.3g")
+       << " % of H). The SPH slip surface by displacement lies on average "
+       << fmt(metric(s, "bishop_mean_vertical_distance_m"))
+       << " m from the critical circle; IoU of the two "
+       << "slip masses " << fmt(metric(s, "bishop_iou")) << ".\n";
+    os << "\n## Newmark sliding block against SPH\n\n";
+    const Json& nm = *m.find("newmark");
+    const Json* nd = m.find("newmark_displacement_m");
+    os << "| quantity | value |\n|---|---|\n";
+    os << "| Newmark displacement (m) | " << fmt(nd ? nd->number() : NAN) << " |\n";
+    os << "| SPH sliding mass (|u| > " << fmt(c.post.slip_threshold)
+       << " m): max / mean displacement (m) | "
+       << fmt(metric(nm, "sph_sliding_mass_max_displacement_m")) << " / "
+       << fmt(metric(nm, "sph_sliding_mass_mean_displacement_m")) << " |\n";
+    os << "| k_y, PGA/g of the input | " << fmt(le.k_y) << ", " << fmt(metric(nm, "pga_input_g"))
+       << " |\n";
+    os << "\n"
+       << r.newmark_note
+       << ". The Newmark block is rigid and slides on one surface with k_y from the "
+          "critical circle; SPH's mass deforms, so the two agree at best in order of magnitude.\n";
+    return os.str();
+}
+
+}  // namespace
+
+void write_post_files(const std::filesystem::path& dir, const Case& c, const PostParticles& p,
+                      const std::vector<MonitorSeries>& monitors, const MonitorSeries& base,
+                      const PostResult& r, const std::string& status) {
+    {
+        std::string out = "method,x_m,y_m\n";
+        char buf[128];
+        for (const SlipSurface* s : {&r.by_strain, &r.by_displacement})
+            for (std::size_t k = 0; k < s->x.size(); ++k) {
+                std::snprintf(buf, sizeof buf, "%s,%.9g,%.9g\n", s->method.c_str(), s->x[k],
+                              s->y[k]);
+                out += buf;
+            }
+        write_file_atomic(dir / "slip_surface.csv", out);
+    }
+    const int up = kDim - 1;
+    std::vector<double> bx, by, bx0, by0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.kind[i] != Kind::soil)
+            bx.push_back(p.pos[0][i]), by.push_back(p.pos[up][i]), bx0.push_back(p.pos0[0][i]),
+                by0.push_back(p.pos0[up][i]);
+    // Final state coloured by [output] png_field (the paper's Figure 6 for displacement).
+    {
+        const std::string& field_name = c.output.png_field;
+        const auto q = particle_quantity(p, field_name);
+        std::vector<double> sx, sy, sv;
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (p.kind[i] == Kind::soil)
+                sx.push_back(p.pos[0][i]), sy.push_back(p.pos[up][i]), sv.push_back(q[i]);
+        plot::ScatterSpec spec;
+        char title[200];
+        std::snprintf(title, sizeof title, "%s: %s at t = %.3g s", c.name.c_str(),
+                      field_name.c_str(), p.time);
+        spec.title = title;
+        spec.field_label = field_name + " (" + unit_of_field(field_name) + ")";
+        spec.marker_size_m = c.dx;
+        plot::scatter_png((dir / ("final_" + field_name + ".png")).string(), sx, sy, sv, bx, by,
+                          spec);
+    }
+    // Sliding mass at the slip threshold, final state (Figure 8).
+    {
+        std::vector<double> sx, sy, sv;
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (p.kind[i] == Kind::soil)
+                sx.push_back(p.pos[0][i]), sy.push_back(p.pos[up][i]),
+                    sv.push_back(r.moved[i] ? 1.0 : 0.0);
+        plot::ScatterSpec spec;
+        char thr[32], title[200];
+        std::snprintf(thr, sizeof thr, "%g", c.post.slip_threshold);
+        std::snprintf(title, sizeof title, "%s: sliding mass (|u| > %s m) at t = %.3g s",
+                      c.name.c_str(), thr, p.time);
+        spec.title = title;
+        spec.field_label = "displacement";
+        spec.categories = {{std::string("<= ").append(thr).append(" m"), {120, 160, 200}},
+                           {std::string("> ").append(thr).append(" m (sliding)"), {230, 120, 20}}};
+        spec.marker_size_m = c.dx;
+        plot::scatter_png((dir / ("sliding_mass_" + std::string(thr) + "m.png")).string(), sx, sy,
+                          sv, bx, by, spec);
+    }
+    // Slip surfaces over the shear strain, initial configuration (Figure 7), with the critical
+    // Bishop circle of a slope case.
+    {
+        std::vector<double> sx, sy, sv;
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (p.kind[i] == Kind::soil)
+                sx.push_back(p.pos0[0][i]), sy.push_back(p.pos0[up][i]),
+                    sv.push_back(r.shear_strain[i]);
+        plot::ScatterSpec spec;
+        char title[200];
+        std::snprintf(title, sizeof title, "%s: potential slip surfaces (initial configuration)",
+                      c.name.c_str());
+        spec.title = title;
+        spec.field_label =
+            r.strain_field == "eps_p" ? "plastic shear strain eps_p" : "max shear strain (from u)";
+        spec.marker_size_m = c.dx;
+        spec.vmin = 0;
+        // The colour scale tops at the 99th percentile's double: a few outliers do not wash it out.
+        if (r.strain_threshold > 0) spec.vmax = 4 * r.strain_threshold;
+        plot::Overlay a;
+        a.label = "max shear strain";
+        a.x = r.by_strain.x, a.y = r.by_strain.y;
+        a.colour = {214, 39, 40};
+        plot::Overlay b;
+        char lb[64];
+        std::snprintf(lb, sizeof lb, "displacement > %g m", c.post.slip_threshold);
+        b.label = lb;
+        b.x = r.by_displacement.x, b.y = r.by_displacement.y;
+        b.colour = {23, 190, 207};
+        b.dashed = true;
+        spec.overlays = {a, b};
+        if (r.le.applicable) {
+            plot::Overlay circ;
+            char lc[64];
+            std::snprintf(lc, sizeof lc, "Bishop critical circle, FS %.3g", r.le.critical.fs);
+            circ.label = lc;
+            circ.colour = {255, 0, 255};
+            const SlipCircle& cc = r.le.critical.circle;
+            for (int k = 0; k <= 200; ++k) {
+                const double x = r.le.critical.x_entry +
+                                 (r.le.critical.x_exit - r.le.critical.x_entry) * k / 200.0;
+                circ.x.push_back(x);
+                circ.y.push_back(cc.yc -
+                                 std::sqrt(std::max(0.0, cc.R * cc.R - (x - cc.xc) * (x - cc.xc))));
+            }
+            spec.overlays.push_back(circ);
+        }
+        plot::scatter_png((dir / "slip_surfaces.png").string(), sx, sy, sv, bx0, by0, spec);
+    }
+    const bool shaken = !base.t.empty();
+    if (!monitors.empty()) {
+        std::vector<std::pair<std::string, std::vector<plot::Series>>> panels(3);
+        panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s2)";
+        std::vector<const MonitorSeries*> all;
+        for (const auto& m : monitors) all.push_back(&m);
+        if (shaken) all.push_back(&base);
+        for (const MonitorSeries* mp : all) {
+            const MonitorSeries& m = *mp;
+            panels[0].second.push_back({m.name, m.t, m.ux});
+            panels[1].second.push_back({m.name, m.t, m.vx});
+            panels[2].second.push_back({m.name, m.t, m.ax});
+        }
+        plot::LineSpec ls;
+        ls.title = c.name + ": monitor time histories (horizontal)";
+        ls.x_label = "time (s)";
+        ls.height = 900;
+        plot::panels_png((dir / "monitors.png").string(), panels, ls);
+    }
+    write_file_atomic(dir / "report.md", report_md(c, r, status));
+}
+
+// ================================================================== JSON text
+
+namespace {
+
+struct JsonReader {
+    const std::string& s;
+    const std::string& what;
+    std::size_t i = 0;
+    [[noreturn]] void fail(const std::string& msg) const {
+        throw InputError(what + ": malformed JSON at byte " + std::to_string(i) + ": " + msg);
+    }
+    void ws() {
+        while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\t' || s[i] == '\r')) ++i;
+    }
+    bool eat(char c) {
+        ws();
+        if (i < s.size() && s[i] == c) return ++i, true;
+        return false;
+    }
+    std::string str() {
+        if (!eat('"')) fail("expected a string");
+        std::string out;
+        while (i < s.size() && s[i] != '"') {
+            if (s[i] == '\\') {
+                if (++i >= s.size()) fail("unterminated escape");
+                const char e = s[i++];
+                if (e == 'n')
+                    out += '\n';
+                else if (e == 't')
+                    out += '\t';
+                else if (e == 'u') {
+                    if (i + 4 > s.size()) fail("short \\u escape");
+                    out += static_cast<char>(std::stoi(s.substr(i, 4), nullptr, 16));
+                    i += 4;
+                } else
+                    out += e;
+            } else {
+                out += s[i++];
+            }
+        }
+        if (i >= s.size()) fail("unterminated string");
+        ++i;
+        return out;
+    }
+    Json value(int depth) {
+        if (depth > 64) fail("nested too deeply");
+        ws();
+        if (i >= s.size()) fail("unexpected end");
+        const char c = s[i];
+        if (c == '{') {
+            ++i;
+            Json o = Json::object();
+            if (eat('}')) return o;
+            do {
+                const std::string k = str();
+                if (!eat(':')) fail("expected ':'");
+                o[k] = value(depth + 1);
+            } while (eat(','));
+            if (!eat('}')) fail("expected '}'");
+            return o;
+        }
+        if (c == '[') {
+            ++i;
+            Json a = Json(Json::Array{});
+            if (eat(']')) return a;
+            do a.push_back(value(depth + 1));
+            while (eat(','));
+            if (!eat(']')) fail("expected ']'");
+            return a;
+        }
+        if (c == '"') return Json(str());
+        if (s.compare(i, 4, "true") == 0) return i += 4, Json(true);
+        if (s.compare(i, 5, "false") == 0) return i += 5, Json(false);
+        if (s.compare(i, 4, "null") == 0) return i += 4, Json();
+        double v = 0;
+        const auto [ptr, ec] = std::from_chars(s.data() + i, s.data() + s.size(), v);
+        if (ec != std::errc()) fail("expected a value");
+        i = static_cast<std::size_t>(ptr - s.data());
+        return Json(v);
+    }
+};
+
+}  // namespace
+
+Json parse_json_text(const std::string& text, const std::string& what) {
+    JsonReader r{text, what};
+    Json j = r.value(0);
+    r.ws();
+    if (r.i != text.size()) r.fail("trailing text");
+    return j;
+}
+
+std::string json_top_string(const std::string& text, const std::string& key) {
+    JsonReader r{text, key};
+    if (!r.eat('{')) return "";
+    if (r.eat('}')) return "";
+    do {
+        const std::string k = r.str();
+        if (!r.eat(':')) return "";
+        r.ws();
+        if (k == key && r.i < text.size() && text[r.i] == '"') return r.str();
+        r.value(1);
+    } while (r.eat(','));
+    return "";
 }
 
 }  // namespace seisph

@@ -53,6 +53,15 @@ Registry::Registry() { set_search_path({}); }
 Registry::~Registry() = default;
 
 void Registry::set_search_path(std::vector<fs::path> dirs) {
+    // A directory named on the command line that is not there is a typo, not an empty path.
+    for (const auto& dir : dirs) {
+        std::error_code e0;
+        if (!fs::is_directory(dir, e0))
+            throw InputError(std::string("--plugin-path ")
+                                 .append(dir.string())
+                                 .append(fs::exists(dir, e0) ? ": not a directory" : ": no such directory")
+                                 .append(" (it must name a folder holding seisph_<name>.so plugins)"));
+    }
     path_ = std::move(dirs);
     if (const char* env = std::getenv("SEISPH_PLUGIN_PATH")) {
         std::stringstream ss(env);

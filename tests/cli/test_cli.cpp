@@ -119,7 +119,7 @@ TEST_CASE("a run writes every output of DESIGN.md section 5, and resolved.toml r
                             "\"neighbour_search\"", "\"metrics\"", "\"max_displacement_m\""})
         CHECK_MESSAGE(summary.find(key) != std::string::npos, key);
     const std::string csv = test::read_file(out / "particles/final.csv");
-    CHECK(csv.rfind("id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p\n", 0) == 0);
+    CHECK(csv.rfind("id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p", 0) == 0);
     CHECK(test::read_file(out / "monitors.csv").rfind("time_s,monitor,x_m,y_m,ux_m,uy_m,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2", 0) == 0);
     CHECK(test::read_file(out / "resolved.toml").find("h_factor") != std::string::npos);
 

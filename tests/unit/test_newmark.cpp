@@ -137,7 +137,7 @@ TEST_CASE("Newmark: piecewise-linear input is integrated exactly") {
         CHECK(rc.v_rel[k] == doctest::Approx(rf.v_rel[k * m]).epsilon(1e-10).scale(1e-3));
 }
 
-TEST_CASE("Newmark: no sliding below the yield acceleration; separate pulses add up") {
+TEST_CASE("Newmark: no sliding below the yield acceleration, and separate pulses add up") {
     const double dt = 1e-3, a_y = 0.1 * g, w = 2 * kPi * 2;
     const auto weak = sampled(2.0, dt, [&](double t) { return 0.09 * g * std::sin(w * t); });
     const NewmarkResult r = newmark_sliding_block(weak, dt, a_y);

@@ -1,9 +1,21 @@
-// `seisph bench`: throughput of the engine on the geostatic column (particle-steps per
-// second per core, bytes per particle, per-phase timers) at several sizes and thread counts.
+// `seisph bench`: how fast the engine is, and what accuracy that time buys.
+//  - throughput: particle-steps per second per core, bytes per particle and per-phase timers on
+//    the geostatic column (linear elastic, and Drucker-Prager with artificial stress) at about
+//    10^4, 10^5 and 10^6 particles on 1 and all threads;
+//  - scaling (from the throughput runs): cost per particle-step against N, speed-up against
+//    threads;
+//  - accuracy against cost: four verification / validation cases at three or more spacings,
+//    error against the closed form or the experiment versus wall time, with the observed
+//    order of convergence;
+//  - time to solution (--tang): the paper's first validation case at full resolution.
+// Writes bench.csv, bench.json and PNG plots into the output directory.
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <vector>
+
+#include "seisph/case.hpp"
 
 namespace seisph {
 
@@ -12,9 +24,34 @@ class Registry;
 struct BenchOptions {
     bool quick = false;
     std::filesystem::path out = "bench";
-    std::vector<int> threads;  ///< empty = 1 and all
+    std::vector<int> threads;  ///< throughput thread counts; empty = 1 and all
+    /// Parts to run: "throughput", "throughput:linear_elastic", "throughput:drucker_prager",
+    /// "accuracy", "accuracy:<case>" (geostatic, shear_column, bui_collapse,
+    /// oscillating_plate), "tang". Empty = throughput and accuracy (and tang with `tang`).
+    std::vector<std::string> only;
+    std::vector<double> spacings;   ///< replace the accuracy cases' spacings (empty = built in)
+    std::vector<double> sizes;      ///< replace the throughput particle counts (empty = built in)
+    int accuracy_threads = 1;       ///< threads of the accuracy runs (0 = all)
+    int tang_threads = 0;           ///< threads of the time-to-solution run (0 = all)
+    bool tang = false;              ///< also run the time-to-solution case (about 20 min)
+    std::filesystem::path configs;  ///< the shipped configs/ directory (empty = found)
+    std::vector<Override> sets;     ///< extra overrides for every accuracy and tang run
 };
 
+/// Names accepted by BenchOptions::only.
+const std::vector<std::string>& bench_parts();
+
+/// Slopes of log(error) against log(spacing) between successive resolutions (one fewer than
+/// the points; NaN where an error is not positive and finite), and the least-squares slope
+/// over all usable points (NaN with fewer than two).
+struct ConvergenceOrder {
+    std::vector<double> successive;
+    double fit = 0;
+};
+ConvergenceOrder convergence_order(const std::vector<double>& spacing,
+                                   const std::vector<double>& error);
+
+/// Runs the selected parts; throws InputError for bad options (before anything runs).
 int run_bench(const BenchOptions& opt, Registry& registry);
 
 }  // namespace seisph

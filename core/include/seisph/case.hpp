@@ -44,6 +44,9 @@ struct StageCase {
     std::map<std::string, std::string> models;  ///< material -> model for this stage
     bool reset_displacement = false;  ///< displacement is measured from the end of this stage
     std::string ground_motion;        ///< name of a [ground_motions.NAME] entry; "" = no shaking
+    /// End the stage early once the soil's kinetic energy stays below this fraction of its
+    /// stage peak (Engine::run states the rule); 0 = off. Not with a ground motion.
+    double stop_at_rest = 0;
 };
 
 struct MonitorCase {
@@ -56,6 +59,8 @@ struct OutputCase {
     double monitor_interval = 0;   ///< s between monitor samples; 0 = every step
     std::string png_field = "displacement";
     bool particles_csv = true;
+    double checkpoint_interval = 0;  ///< simulated s between checkpoints; 0 = off
+    double checkpoint_wall_s = 0;    ///< wall-clock s between checkpoints; 0 = off
 };
 
 struct InitialCase {
@@ -78,6 +83,9 @@ struct PostCase {
     double runout_origin = 0;       ///< x from which runout_m is measured
     double pga_lowpass_hz = 50;     ///< PGA from monitor velocities low-passed here (0 = raw)
     std::vector<double> thresholds{0.1, 0.2, 0.3, 0.4};  ///< m, for sliding_volume_m3
+    double slip_threshold = 0.2;       ///< m: the slip surface by displacement bounds |u| > this
+    double slip_strain = 0;            ///< shear strain bounding the sheared region; 0 = half its 99th percentile
+    double seismic_coefficient = 0;    ///< k_h of the pseudo-static Bishop FS; 0 = skip
 };
 
 /// Numerical stabilisation (VERIFICATION.md D). "auto" turns an option on when an active

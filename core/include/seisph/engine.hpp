@@ -3,8 +3,12 @@
 #pragma once
 
 #include <array>
+#include <atomic>
+#include <chrono>
+#include <functional>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -48,6 +52,29 @@ public:
     virtual void on_snapshot(const Engine&) {}
     virtual void on_stage_end(const Engine&, int /*stage*/) {}
     virtual void on_progress(const Engine&, double /*fraction*/) {}
+    /// A checkpoint is due ([output] checkpoint_interval / checkpoint_wall_s, an interruption,
+    /// or the end of a run that checkpoints): the observer saves Engine::save_state.
+    virtual void on_checkpoint(const Engine&) {}
+};
+
+/// How a run is steered from outside (signals, tests).
+struct RunControl {
+    /// Checked between steps: nonzero asks for a checkpoint and an early return (SIGINT/SIGTERM).
+    const std::atomic<int>* stop = nullptr;
+    /// Testing: act as if interrupted once this many steps (in all) are done; 0 = never.
+    std::size_t stop_after_steps = 0;
+    /// Called after every step (testing hooks).
+    std::function<void(const Engine&)> after_step;
+};
+
+enum class RunEnd { finished, interrupted };
+
+/// How each stage ended (summary.json "stages").
+struct StageReport {
+    std::string name;
+    double t_start = 0, t_end = 0;
+    bool stopped_at_rest = false;                            ///< ended early by stop_at_rest
+    double peak_kinetic_energy = 0, end_kinetic_energy = 0;  ///< J (per m in 2D), with stop_at_rest
 };
 
 /// The first time, step and particle at which the run went numerically wrong.
@@ -63,8 +90,23 @@ public:
     Engine(const Case& c, Registry& registry);
     ~Engine();
 
-    /// Run all stages. Throws NumericalError after on_snapshot has seen the last good state.
-    void run(RunObserver& observer);
+    /// Run all stages (from where a loaded checkpoint left off). Throws NumericalError after
+    /// on_snapshot has seen the last good state; returns interrupted when control.stop was set
+    /// (after on_checkpoint).
+    RunEnd run(RunObserver& observer, const RunControl& control = {});
+
+    /// Checkpoint state: everything that is not re-derived from the case (every particle field,
+    /// time, step, counters, neighbour-list reference, stage progress, plugin state).
+    void save_state(std::vector<std::uint8_t>& out) const;
+    /// Restore a state written by save_state for the same case (throws InputError when it does
+    /// not fit this case). The next run() continues from it.
+    void load_state(std::span<const std::uint8_t> in);
+    bool resumed() const { return resumed_; }
+    const std::vector<StageReport>& stage_reports() const { return stage_reports_; }
+    /// Fundamental shear period 4 H / Vs of the deepest soil column in stage s (s).
+    double fundamental_period(int s) const;
+    /// Kinetic energy of the soil (J; per metre in 2D).
+    double kinetic_energy() const;
 
     /// One step of the current stage (exposed for tests and benchmarks); the adaptive step
     /// is clipped so that time does not pass `until`.
@@ -126,6 +168,9 @@ private:
     void update_stress();
     void check_state();
     void boundary_phase(unsigned phase);
+    std::pair<double, double> shear_column(int s) const;
+    std::size_t index_lists_bytes() const;
+    void check_rest(double fraction, double window);
     [[noreturn]] void report_nonfinite(const char* what, FieldId f) const;
     std::vector<float> pair_f_;  ///< F(r_ij) per listed pair, from pass 1 for pass 2
 
@@ -172,6 +217,18 @@ private:
     std::vector<std::uint32_t> monitor_ids_;
     std::vector<BodyInfo> bodies_;
     std::array<std::vector<std::string>, 3> plugin_names_;
+
+    // run progress (checkpointed)
+    double next_monitor_ = 0, next_snapshot_ = 0, next_checkpoint_ = 0, stage_start_ = 0;
+    bool stage_done_ = false;               ///< the current stage ended early (stop_at_rest)
+    double ke_peak_ = 0, rest_since_ = -1;  ///< stop_at_rest: stage peak, time KE fell below
+    std::size_t rest_steps_ = 0;
+    std::vector<StageReport> stage_reports_;
+    std::vector<double> pos_built_;  ///< positions at the last neighbour rebuild (kDim * n)
+    long long rebuild_offset_ = 0;   ///< rebuilds counted before a resume, less the restoring ones
+    double wall_before_ = 0;         ///< wall seconds of the sessions before a resume
+    std::chrono::steady_clock::time_point run_wall0_{};  ///< when this session's run() began
+    bool resumed_ = false;
 };
 
 }  // namespace seisph

@@ -35,12 +35,17 @@ public:
     /// The recorded base (input) motion; empty without shaking.
     const MonitorSeries& base() const { return base_; }
     const VerificationResult& verification() const { return verification_; }
+    /// Checkpoint support (seisph run --resume): the recorded monitor and base histories and the
+    /// snapshot list, so that a resumed run writes what an uninterrupted one would. Call
+    /// load_state after on_start.
+    void save_state(std::vector<std::uint8_t>& out) const;
+    void load_state(std::span<const std::uint8_t> in);
 
 private:
     void write_vtu(const Engine& e, const std::filesystem::path& file) const;
-    void write_csv(const Engine& e, const std::filesystem::path& file) const;
+    /// particles/final.csv; post's per-particle slip-surface fields are the last columns.
+    void write_csv(const Engine& e, const std::filesystem::path& file, const PostResult& post) const;
     void write_monitors() const;
-    void write_pictures(const Engine& e) const;
 
     std::filesystem::path dir_;
     bool tty_, quiet_;

@@ -82,6 +82,15 @@ class Image {
     std::vector<std::uint8_t> px_;
 };
 
+// A polyline in world coordinates drawn over the particles of a scatter (e.g. a slip surface).
+struct Overlay {
+    std::string label;  // empty = not in the legend
+    std::vector<double> x, y;
+    Rgb colour = {214, 39, 40};
+    double thickness = 3.0;  // pixels
+    bool dashed = false;
+};
+
 struct ScatterSpec {
     std::string title, field_label, x_label = "x (m)", y_label = "y (m)";
     int width = 1200, height = 800;
@@ -92,6 +101,11 @@ struct ScatterSpec {
     // Squares of exactly the spacing tile a lattice without gaps; markers are at least 1 px.
     double marker_size_m = 0.0;
     bool disc_markers = false;  // discs instead of squares
+    // Drawn over the markers, clipped to the plot box, listed in a legend at its top left.
+    std::vector<Overlay> overlays;
+    // Non-empty: value k (rounded, clamped) takes categories[k]'s colour and a legend of the
+    // categories replaces the colour bar.
+    std::vector<std::pair<std::string, Rgb>> categories;
 };
 
 // Particles coloured by value (viridis, clamped to [vmin,vmax]). Points with non-finite x/y

@@ -11,9 +11,12 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "seisph/kernel.hpp"
@@ -26,12 +29,72 @@
 
 namespace seisph {
 
-inline constexpr int kPluginApiVersion = 2;
+inline constexpr int kPluginApiVersion = 3;
 
 class Registry;
 
 enum class PluginKind { constitutive, boundary, ground_motion };
 const char* plugin_kind_name(PluginKind k);
+
+// ---------------------------------------------------------------- checkpoint state
+
+/// Plugins with internal state (not kept in ParticleStore fields) write it into checkpoints
+/// through save_state and read it back through load_state. These helpers append and read
+/// plain values; a reader that runs past the end throws std::runtime_error.
+struct StateWriter {
+    std::vector<std::uint8_t>& out;
+    template <class T>
+    void put(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+        out.insert(out.end(), p, p + sizeof(T));
+    }
+    template <class T>
+    void put_vector(const std::vector<T>& v) {
+        put(static_cast<std::uint64_t>(v.size()));
+        const auto* p = reinterpret_cast<const std::uint8_t*>(v.data());
+        out.insert(out.end(), p, p + v.size() * sizeof(T));
+    }
+    void put_string(const std::string& v) {
+        put(static_cast<std::uint64_t>(v.size()));
+        out.insert(out.end(), v.begin(), v.end());
+    }
+};
+
+struct StateReader {
+    std::span<const std::uint8_t> in;
+    std::size_t at = 0;
+    template <class T>
+    T get() {
+        static_assert(std::is_trivially_copyable_v<T>);
+        need(sizeof(T));
+        T v;
+        std::memcpy(&v, in.data() + at, sizeof(T));
+        at += sizeof(T);
+        return v;
+    }
+    template <class T>
+    std::vector<T> get_vector() {
+        const auto n = get<std::uint64_t>();
+        if (n > (in.size() - at) / sizeof(T))
+            throw std::runtime_error("checkpoint state is truncated");
+        std::vector<T> v(n);
+        if (n) std::memcpy(v.data(), in.data() + at, n * sizeof(T));
+        at += n * sizeof(T);
+        return v;
+    }
+    std::string get_string() {
+        const auto n = get<std::uint64_t>();
+        need(n);
+        std::string v(reinterpret_cast<const char*>(in.data() + at), n);
+        at += n;
+        return v;
+    }
+    bool done() const { return at == in.size(); }
+    void need(std::size_t n) const {
+        if (in.size() - at < n) throw std::runtime_error("checkpoint state is truncated");
+    }
+};
 
 // ---------------------------------------------------------------- constitutive models
 
@@ -88,6 +151,9 @@ public:
     virtual ElasticModuli elastic() const = 0;
     /// Advance the stress of every particle in the batch.
     virtual void update(const StressBatch& batch) = 0;
+    /// Internal state that is not in ParticleStore fields, for checkpoints (default: none).
+    virtual void save_state(std::vector<std::uint8_t>&) const {}
+    virtual void load_state(std::span<const std::uint8_t>) {}
 };
 
 // ---------------------------------------------------------------- ground motion
@@ -101,6 +167,9 @@ public:
     virtual ~GroundMotion() = default;
     /// Base acceleration, velocity and displacement at time t (s, case time).
     virtual BaseMotion at(double t) const = 0;
+    /// Internal state for checkpoints (default: none; a motion is a function of t).
+    virtual void save_state(std::vector<std::uint8_t>&) const {}
+    virtual void load_state(std::span<const std::uint8_t>) {}
 };
 
 // ---------------------------------------------------------------- boundaries
@@ -158,6 +227,11 @@ public:
     virtual void post_integration(const BoundaryStep&) {}
     /// One line for `seisph check`'s plan.
     virtual std::string describe() const { return {}; }
+    /// Internal state that is not in ParticleStore fields (e.g. free_field's 1D columns),
+    /// written into checkpoints and read back on --resume (default: none). load_state gets
+    /// exactly the bytes save_state wrote, after generate() on a store with the same layout.
+    virtual void save_state(std::vector<std::uint8_t>&) const {}
+    virtual void load_state(std::span<const std::uint8_t>) {}
 };
 
 /// Helper for boundary plugins: append one particle of `kind` at `x` with the given density

@@ -1,12 +1,20 @@
 // Post-processing: metrics of a run (DESIGN.md section 5) and the closed-form verification
-// checks. Works on the engine's state and the recorded monitor histories; writes nothing.
+// checks. The metrics work on a plain struct of particle arrays (PostParticles) that both a
+// live Engine and a finished run's files (particles/final.csv, monitors.csv) fill, so that
+// `seisph post RUN_DIR` recomputes exactly what the run wrote. The verification checks work
+// on the engine's state. Only write_post_files writes anything.
 #pragma once
 
+#include <array>
+#include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "seisph/json.hpp"
+#include "seisph/limit_equilibrium.hpp"
+#include "seisph/types.hpp"
 
 namespace seisph {
 
@@ -23,11 +31,96 @@ struct VerificationResult {
     bool passed = true;
     Json values = Json::object();
     std::map<std::string, double> numbers;  ///< the same figures, for programs (tests)
-    std::vector<std::string> lines;  ///< human-readable: each error against its reference
+    std::vector<std::string> lines;         ///< human-readable: each error against its reference
 };
+
+struct Case;
+
+/// The particle state the metrics need. Rows are in original-id order (as particles/final.csv).
+struct PostParticles {
+    double time = 0;  ///< simulated time of the state
+    std::vector<Kind> kind;
+    std::vector<std::string> group;  ///< material name (soil) or boundary name, as in the CSV
+    std::vector<int> material;       ///< case material index of soil particles, -1 otherwise
+    std::array<std::vector<double>, kDim> pos, pos0, u,
+        vel;  ///< u: from the displacement reference
+    std::vector<double> mass, density, eps_p;
+    std::array<std::vector<double>, 4> stress;  ///< sxx, syy, szz, sxy
+    bool has_eps_p = false;  ///< some model keeps eps_p (from a CSV: some eps_p != 0)
+    std::size_t size() const { return kind.size(); }
+};
+
+/// The engine's state, in original-id order.
+PostParticles post_particles(const Engine& e);
+/// particles/final.csv of a run (2D only). InputError naming the file and line when it is
+/// missing or malformed. Masses are density * dx^dim, as the engine sets them.
+PostParticles read_particles_csv(const std::filesystem::path& file, const Case& c);
+/// monitors.csv of a run: the monitors of the case in order; the base input (monitor
+/// "base_input") into `base` when present.
+std::vector<MonitorSeries> read_monitors_csv(const std::filesystem::path& file, const Case& c,
+                                             MonitorSeries& base);
+
+/// Values of a named quantity ("displacement", "ux", "syy", ... as [output] png_field).
+std::vector<double> particle_quantity(const PostParticles& p, const std::string& name);
+
+/// A potential slip surface: a polyline in the initial configuration, x increasing.
+struct SlipSurface {
+    std::string method;  ///< "max_shear_strain" | "displacement"
+    std::vector<double> x, y;
+};
+
+/// Limit equilibrium of a slope case (Bishop simplified, critical circle by grid search).
+struct SlopeLimitEquilibrium {
+    bool applicable = false;
+    std::string reason;  ///< why not, when not applicable
+    std::string body;
+    SlopeSection section;
+    double height = 0, angle_deg = 0;
+    BishopResult critical;               ///< static
+    std::optional<BishopResult> pseudo;  ///< at [post] seismic_coefficient (k_h > 0)
+    double k_h = 0;
+    double k_y = 0;  ///< yield coefficient (0 when FS_static <= 1)
+    double culmann_height = 0;
+};
+/// For a case with a body recognisable as a slope (shape = "slope", or a polygon whose upper
+/// outline rises monotonically from a toe to a crest) of a material with friction_angle and
+/// cohesion; otherwise applicable = false with the reason.
+SlopeLimitEquilibrium slope_limit_equilibrium(const Case& c);
+
+/// Everything post-processing derives from a state; metrics is summary.json's "metrics".
+struct PostResult {
+    Json metrics = Json::object();
+    std::vector<double> shear_strain;   ///< per particle (0 for boundary particles)
+    std::vector<std::uint8_t> sheared;  ///< shear_strain >= the slip strain threshold (soil)
+    std::vector<std::uint8_t> moved;    ///< |u| > [post] slip_threshold (soil)
+    std::string strain_field;           ///< "eps_p" | "shear_strain" (from the displacement)
+    double strain_threshold = 0;
+    SlipSurface by_strain, by_displacement;
+    SlopeLimitEquilibrium le;
+    std::string newmark_note;  ///< how the Newmark displacement was obtained, or why it is n/a
+};
+
+/// Metrics and slip surfaces of a state. `base` is the recorded input motion (empty without
+/// shaking); `le` the case's limit equilibrium (computed once per case).
+PostResult post_process(const Case& c, const PostParticles& p,
+                        const std::vector<MonitorSeries>& monitors, const MonitorSeries& base,
+                        const SlopeLimitEquilibrium& le);
+
+/// slip_surface.csv, final_<png_field>.png, sliding_mass_<thr>m.png, slip_surfaces.png,
+/// monitors.png, report.md. `summary` supplies the run's status for the report.
+void write_post_files(const std::filesystem::path& dir, const Case& c, const PostParticles& p,
+                      const std::vector<MonitorSeries>& monitors, const MonitorSeries& base,
+                      const PostResult& r, const std::string& status);
 
 /// Metrics every run reports: max_displacement_m, influence_range_m, final_height_m, ...
 Json run_metrics(const Engine& e);
+Json run_metrics(const Case& c, const PostParticles& p);
+
+/// A JSON text as written by Json::dump (objects keep their key order). InputError on
+/// malformed text, naming `what`.
+Json parse_json_text(const std::string& text, const std::string& what);
+/// The string under a top-level key of a JSON object text ("" when absent).
+std::string json_top_string(const std::string& text, const std::string& key);
 
 /// Geostatic column: sigma_yy = -rho g (H - y0), sigma_xx = sigma_zz = K0 sigma_yy.
 VerificationResult verify_geostatic(const Engine& e);
@@ -37,13 +130,15 @@ VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSerie
 VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorSeries>& monitors);
 /// Shear column: steady surface/base amplitude against 1/|cos(omega H/Vs)|; `base` is the
 /// recorded input motion.
-VerificationResult verify_harmonic_amplification(const Engine& e, const std::vector<MonitorSeries>& monitors,
+VerificationResult verify_harmonic_amplification(const Engine& e,
+                                                 const std::vector<MonitorSeries>& monitors,
                                                  const MonitorSeries& base);
 /// Column: first resonance from the surface/base spectral ratio against Vs/(4H).
 VerificationResult verify_resonance(const Engine& e, const std::vector<MonitorSeries>& monitors,
                                     const MonitorSeries& base);
 /// Angle (degrees) of the line between moved and static soil, in the initial configuration.
 double failure_angle_deg(const Engine& e);
+double failure_angle_deg(const Case& c, const PostParticles& p);
 /// Dispatch on the case's [verification] kind.
 VerificationResult verify(const Engine& e, const std::vector<MonitorSeries>& monitors);
 

@@ -122,6 +122,8 @@ public:
                << " m/s, K0 " << c.k0 << ")";
         }
         os << (dashpots_ ? ", Lysmer dashpots" : ", no dashpots");
+        os << "; soil that crosses a side face is put back on it";
+        face_[0] = lo[0], face_[1] = hi[0];
         gravity_ = -scene.gravity[kDim - 1];
         describe_ = os.str();
     }
@@ -137,10 +139,61 @@ public:
         const FieldId fp = ps.require(field::pos), f0 = ps.require(field::pos0);
         for (std::uint32_t i : st.own)
             for (int d = 0; d < kDim; ++d) ps.data(fp, d)[i] = ps.data(f0, d)[i] + st.base.disp[d];
+        contain_soil(st);
     }
     std::string describe() const override { return describe_; }
 
+    // The columns' dynamic state is the only state outside the particle store.
+    void save_state(std::vector<std::uint8_t>& out) const override {
+        StateWriter w{out};
+        for (const Column& c : columns_) {
+            w.put_vector(c.vx), w.put_vector(c.vy), w.put_vector(c.tau), w.put_vector(c.syy);
+        }
+    }
+    void load_state(std::span<const std::uint8_t> in) override {
+        StateReader r{in};
+        for (Column& c : columns_) {
+            auto vx = r.get_vector<double>(), vy = r.get_vector<double>();
+            auto tau = r.get_vector<double>(), syy = r.get_vector<double>();
+            if (vx.size() != c.vx.size() || vy.size() != c.vy.size() ||
+                tau.size() != c.tau.size() || syy.size() != c.syy.size())
+                throw std::runtime_error(
+                    "free_field: the checkpointed columns do not match this case's");
+            c.vx = std::move(vx), c.vy = std::move(vy), c.tau = std::move(tau),
+            c.syy = std::move(syy);
+        }
+        if (!r.done())
+            throw std::runtime_error("free_field: unexpected bytes after the column state");
+    }
+
 private:
+    // The free field stands for the soil that continues beyond the model: nothing flows into
+    // it. The side particles carry a prescribed stress, not a pressure that grows with
+    // penetration, so under strong shaking a soil particle can be pushed through the layers
+    // and leave the domain. A soil particle that crosses a side face is put back on the face
+    // (which moves with the base) and loses its velocity into the column, relative to the
+    // base. Particles that stay inside are untouched, so the wave transmission is unchanged.
+    void contain_soil(const BoundaryStep& st) {
+        ParticleStore& ps = st.store;
+        const FieldId fp = ps.require(field::pos), fv = ps.require(field::vel);
+        double* x = ps.data(fp, 0);
+        double* vx = ps.data(fv, 0);
+        const Kind* kind = ps.kind.data();
+        const std::size_t n = ps.owned();
+        const bool left = !columns_[0].tau.empty(), right = !columns_[1].tau.empty();
+        const double xl = face_[0] + st.base.disp[0], xr = face_[1] + st.base.disp[0], vb = st.base.vel[0];
+        for (std::size_t i = 0; i < n; ++i) {
+            if (kind[i] != Kind::soil) continue;
+            if (left && x[i] < xl) {
+                x[i] = xl;
+                vx[i] = std::max(vx[i], vb);
+            } else if (right && x[i] > xr) {
+                x[i] = xr;
+                vx[i] = std::min(vx[i], vb);
+            }
+        }
+    }
+
     void impose(const BoundaryStep& st, bool with_stress) {
         extrapolate_wall(st, ex_, with_stress);  // velocity copied from the soil, stress extrapolated
         ParticleStore& ps = st.store;
@@ -180,6 +233,7 @@ private:
     double k0_ = 0, gravity_ = 0;
     FieldId f_side_ = -1;
     Column columns_[2];
+    double face_[2] = {0, 0};      // x of the left and right soil faces at rest
     std::string describe_;
 };
 

@@ -252,7 +252,7 @@ TEST_CASE(
     CHECK(end.acc[1] == 0.0);
 }
 
-TEST_CASE("record through the loader: a csv drives the vertical axis; bad parameters are refused") {
+TEST_CASE("record through the loader: a csv drives the vertical axis, and bad parameters are refused") {
     Registry r;
     test::use_build_plugins(r);
     const auto dir = test::temp_dir("record");

@@ -57,7 +57,7 @@ TEST_CASE(
     CHECK(std::abs(end.disp[0]) < 1e-8);
 }
 
-TEST_CASE("ricker: peak_time 0 means 1.5/f; a peak_time under 1/f is refused") {
+TEST_CASE("ricker: peak_time 0 means 1.5/f, and a peak_time under 1/f is refused") {
     Registry r;
     test::use_build_plugins(r);
     auto m = r.make_ground_motion("ricker", ricker(r, 1.0, 2.0, 0.0, 0.0));

@@ -50,7 +50,7 @@ TEST_CASE("sweep: the instantaneous frequency runs linearly from f_start to f_en
     CHECK(checked > 20);
 }
 
-TEST_CASE("sweep: v and u integrate a in the engine's scheme; the base ends at rest") {
+TEST_CASE("sweep: v and u integrate a in the engine's scheme, and the base ends at rest") {
     Registry r;
     test::use_build_plugins(r);
     const double f0 = 1.0, f1 = 5.0, D = 10.0;

@@ -1,0 +1,168 @@
+// `seisph bench` machinery on tiny slices: the files and columns it writes, that the error of
+// a verification case falls with resolution, the Drucker-Prager throughput run has its
+// artificial stress on, and bad options are refused.
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "../test_util.hpp"
+#include "seisph/bench.hpp"
+
+namespace fs = std::filesystem;
+using namespace seisph;
+
+namespace {
+struct Result {
+    int code;
+    std::string output;
+};
+
+Result bench_cli(const std::string& args) {
+    const std::string cmd = std::string(SEISPH_EXE) + " bench " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p != nullptr);
+    std::string out;
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+    const int status = pclose(p);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+using Table = std::vector<std::vector<std::string>>;
+
+Table read_csv(const fs::path& f) {
+    Table t;
+    std::istringstream in(test::read_file(f));
+    std::string line;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::string cell;
+        std::istringstream ls(line);
+        while (std::getline(ls, cell, ',')) cells.push_back(cell);
+        if (!line.empty() && line.back() == ',') cells.emplace_back();
+        t.push_back(cells);
+    }
+    return t;
+}
+
+std::size_t column(const Table& t, const std::string& name) {
+    REQUIRE(!t.empty());
+    for (std::size_t k = 0; k < t[0].size(); ++k)
+        if (t[0][k] == name) return k;
+    FAIL("bench.csv has no column " << name);
+    return 0;
+}
+
+bool is_png(const fs::path& f) {
+    const std::string s = test::read_file(f);
+    return s.size() > 100 && s.compare(1, 3, "PNG") == 0;
+}
+}  // namespace
+
+TEST_CASE(
+    "bench convergence_order: slopes of log error against log spacing between successive points "
+    "and by least squares") {
+    // e = 4 dx^2 exactly: order 2 everywhere.
+    const ConvergenceOrder o = convergence_order({0.1, 0.05, 0.025}, {4e-2, 1e-2, 2.5e-3});
+    REQUIRE(o.successive.size() == 2);
+    CHECK(o.successive[0] == doctest::Approx(2.0));
+    CHECK(o.successive[1] == doctest::Approx(2.0));
+    CHECK(o.fit == doctest::Approx(2.0));
+    // An error that grows with resolution has a negative order; a NaN point is left out.
+    const ConvergenceOrder g = convergence_order({0.1, 0.05, 0.025}, {1e-2, NAN, 4e-2});
+    CHECK(std::isnan(g.successive[0]));
+    CHECK(std::isnan(g.successive[1]));
+    CHECK(g.fit == doctest::Approx(-1.0));
+    CHECK(std::isnan(convergence_order({0.1}, {1e-2}).fit));
+}
+
+TEST_CASE(
+    "bench: the geostatic accuracy slice writes bench.csv and bench.json and plots and its error "
+    "falls with dx") {
+    const fs::path out = test::temp_dir("bench-acc");
+    // Half the shipped settling time (the column is at rest within about 0.5 s): ~7 s of CPU.
+    const Result r = bench_cli(
+        "--only accuracy:geostatic --spacings 0.125 0.1 --set 'stages[0].duration=0.5' --out " +
+        out.string() + " --configs " + (test::source_dir() / "configs").string());
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    for (const char* f : {"bench.csv", "bench.json", "accuracy_geostatic.png", "accuracy.png"})
+        CHECK_MESSAGE(fs::exists(out / f), f);
+    CHECK(is_png(out / "accuracy_geostatic.png"));
+    const Table t = read_csv(out / "bench.csv");
+    REQUIRE(t.size() == 3);  // header + two resolutions
+    const std::size_t sec = column(t, "section"), dx = column(t, "spacing_m"),
+                      err = column(t, "error"), wall = column(t, "wall_s"),
+                      steps = column(t, "steps"), st = column(t, "status");
+    for (const char* c :
+         {"particles", "threads", "reference", "value", "interactions_s", "neighbour_search_s"})
+        column(t, c);
+    for (std::size_t k = 1; k < t.size(); ++k) {
+        REQUIRE(t[k].size() == t[0].size());
+        CHECK(t[k][sec] == "accuracy");
+        CHECK(t[k][st] == "ok");
+        CHECK(std::stod(t[k][wall]) > 0);
+        CHECK(std::stod(t[k][steps]) > 100);
+    }
+    CHECK(std::stod(t[1][dx]) == doctest::Approx(0.125));
+    CHECK(std::stod(t[1][column(t, "sim_time_s")]) == doctest::Approx(0.5));
+    const double e1 = std::stod(t[1][err]), e2 = std::stod(t[2][err]);
+    MESSAGE("geostatic L2 error " << e1 << " at dx = 0.125 m, " << e2 << " at dx = 0.1 m");
+    CHECK(e1 > 0);
+    CHECK(e1 < 0.05);
+    CHECK(e2 < e1);
+    const std::string json = test::read_file(out / "bench.json");
+    CHECK(json.find("\"order_fit\"") != std::string::npos);
+    CHECK(json.find("\"error_measure\"") != std::string::npos);
+    CHECK(r.output.find("observed order") != std::string::npos);
+}
+
+TEST_CASE(
+    "bench: a tiny Drucker-Prager throughput slice runs with artificial stress and per-phase "
+    "timers") {
+    const fs::path out = test::temp_dir("bench-tput");
+    const Result r =
+        bench_cli("--quick --only throughput:drucker_prager --sizes 1000 2000 --threads 1 --out " +
+                  out.string());
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    for (const char* f : {"bench.csv", "bench.json", "throughput.png", "scaling_particles.png"})
+        CHECK_MESSAGE(fs::exists(out / f), f);
+    const Table t = read_csv(out / "bench.csv");
+    REQUIRE(t.size() == 3);
+    const std::size_t model = column(t, "model"), as = column(t, "artificial_stress"),
+                      bpp = column(t, "bytes_per_particle"), pss = column(t, "per_core"),
+                      inter = column(t, "interactions_s"), cons = column(t, "constitutive_s");
+    for (std::size_t k = 1; k < t.size(); ++k) {
+        CHECK(t[k][model] == "drucker_prager");
+        CHECK(t[k][as] == "on");
+        CHECK(std::stod(t[k][bpp]) > 0);
+        CHECK(std::stod(t[k][pss]) > 0);
+        CHECK(std::stod(t[k][inter]) > 0);
+        CHECK(std::stod(t[k][cons]) > 0);
+    }
+    CHECK(test::read_file(out / "bench.json").find("\"cost_ratio_largest_to_smallest\"") !=
+          std::string::npos);
+}
+
+TEST_CASE(
+    "bench: an unknown part or a bad spacing or thread count is bad input (exit 2) naming the "
+    "option") {
+    const fs::path out = test::temp_dir("bench-bad");
+    Result r = bench_cli("--only bogus --out " + out.string());
+    CHECK(r.code == 2);
+    CHECK(r.output.find("--only bogus") != std::string::npos);
+    CHECK(r.output.find("accuracy:geostatic") != std::string::npos);  // lists what is valid
+    r = bench_cli("--only accuracy:geostatic --spacings 0 --out " + out.string());
+    CHECK(r.code == 2);
+    CHECK(r.output.find("--spacings") != std::string::npos);
+    r = bench_cli("--only throughput --threads 0 --out " + out.string());
+    CHECK(r.code == 2);
+    CHECK(r.output.find("--threads 0") != std::string::npos);
+    CHECK(!fs::exists(out / "bench.csv"));
+}
