@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <iomanip>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -106,6 +107,7 @@ Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry
             throw InputError(os.str());
         }
     }
+    ps_.shrink_to_fit();  // particles were appended one by one: up to 2x slack otherwise
     search_ = std::make_unique<NeighbourSearch>(2.0 * h_, case_.skin_factor * h_);
     index_of_id_.resize(ps_.size());
     for (std::size_t i = 0; i < ps_.size(); ++i) index_of_id_[i] = static_cast<std::uint32_t>(i);
@@ -148,7 +150,9 @@ void Engine::generate_particles() {
             throw InputError("bodies." + body.name + ": the geometry holds no lattice point at spacing " +
                              std::to_string(dx) + " m; enlarge it or reduce discretisation.spacing");
         BodyInfo info{body.name, {}, {}, rho, static_cast<std::uint8_t>(mat), models_[mat].front().impl->elastic(),
-                      body.polygon};
+                      {}, body.polygon};
+        for (const auto& m : models_[mat])
+            if (const ShearStrength s = m.impl->strength(); s.defined && !info.strength.defined) info.strength = s;
         info.lo.fill(std::numeric_limits<double>::infinity());
         info.hi.fill(-std::numeric_limits<double>::infinity());
         for (const auto& p : pts) {
@@ -297,12 +301,6 @@ void Engine::rebuild_neighbours() {
     }
     stats_.neighbour_rebuilds =
         static_cast<std::size_t>(static_cast<long long>(search_->rebuilds()) + rebuild_offset_);
-    // Kept for checkpoints: the lists and the rebuild test depend on where the particles were.
-    pos_built_.resize(kDim * n);
-    for (int d = 0; d < kDim; ++d) {
-        const double* x = ps_.data(f_pos_, d);
-        for (std::size_t i = 0; i < n; ++i) pos_built_[kDim * i + d] = x[i];
-    }
 }
 
 ElasticModuli Engine::elastic(int material) const {
@@ -324,7 +322,7 @@ std::size_t Engine::count(Kind k) const {
 // Everything held per particle or per pair: fields, lists, and the step's scratch buffers
 // (kernel factors per pair, the regularisation buffer, the checkpoint's rebuild positions).
 std::size_t Engine::bytes() const {
-    return ps_.bytes() + search_->bytes() + pos_built_.capacity() * sizeof(double) +
+    return ps_.bytes() + search_->bytes() +
            pair_f_.capacity() * sizeof(float) + reg_buf_.capacity() * sizeof(double) +
            index_of_id_.capacity() * sizeof(std::uint32_t) + index_lists_bytes();
 }
@@ -980,7 +978,8 @@ void Engine::save_state(std::vector<std::uint8_t>& out) const {
         w.put(r.t_start), w.put(r.t_end), w.put(static_cast<std::uint8_t>(r.stopped_at_rest));
         w.put(r.peak_kinetic_energy), w.put(r.end_kinetic_energy);
     }
-    w.put_vector(pos_built_);
+    // The lists and the rebuild test depend on where the particles were at the last rebuild.
+    w.put_vector(search_->positions_at_build());
     // Plugin state, each blob length-prefixed, in a fixed order: models, boundaries, motions.
     std::vector<std::uint8_t> blob;
     auto put_blob = [&](auto const& impl) {
@@ -1216,7 +1215,20 @@ std::string Engine::plan() const {
     os << "P-wave speed (max over models): " << c_max_ << " m/s; ";
     if (case_.fixed_dt) os << "fixed dt = " << *case_.fixed_dt << " s\n";
     else os << "adaptive dt = " << case_.cfl << " h/(c_p + |v|max) = " << case_.cfl * h_ / c_max_ << " s at rest\n";
-    os << "memory: " << bytes() / std::max<std::size_t>(1, ps_.size()) << " bytes per particle\n";
+    {
+        const double np = static_cast<double>(std::max<std::size_t>(1, ps_.size()));
+        // The pair cache (F per listed pair, float) is allocated at the first step: count it as it will be.
+        const std::size_t lists = search_->list().bytes(), pairs = search_->list().index.size() * sizeof(float);
+        const std::size_t other = bytes() - ps_.bytes() - lists - pair_f_.capacity() * sizeof(float);
+        os << "memory: " << std::lround((ps_.bytes() + lists + pairs + other) / np) << " bytes per particle (fields "
+           << std::lround(ps_.bytes() / np) << ", neighbour lists " << std::lround(lists / np) << ", pair cache "
+           << std::lround(pairs / np) << ", cells and other " << std::lround(other / np)
+           << "; " << std::setprecision(3) << search_->list().index.size() / np << " neighbours per particle)\n";
+        os << "fields:";
+        for (FieldId f = 0; f < ps_.field_count(); ++f)
+            os << ' ' << ps_.name(f) << (ps_.components(f) > 1 ? std::string("[").append(std::to_string(ps_.components(f))).append("]") : std::string());
+        os << "\n";
+    }
     for (const auto& b : boundary_plans_) os << "boundary " << b << "\n";
     double t0 = 0;
     for (std::size_t s = 0; s < case_.stages.size(); ++s) {

@@ -104,6 +104,13 @@ void ParticleStore::permute(std::span<const std::uint32_t> order) {
     apply_order(id, order, ti);
 }
 
+void ParticleStore::shrink_to_fit() {
+    kind.shrink_to_fit(), material.shrink_to_fit(), group.shrink_to_fit(), id.shrink_to_fit();
+    scratch_.clear(), scratch_.shrink_to_fit();
+    for (auto& f : fields_)
+        for (auto& c : f.data) c.shrink_to_fit();
+}
+
 std::size_t ParticleStore::bytes() const {
     std::size_t b = kind.capacity() * sizeof(Kind) + material.capacity() + group.capacity() * 2 +
                     id.capacity() * 4 + scratch_.capacity() * sizeof(double);

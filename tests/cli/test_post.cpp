@@ -177,7 +177,7 @@ TEST_CASE("Newmark next to SPH: a displacement where PGA/g > k_y, n/a where FS_s
     const fs::path weak = test::temp_dir("post-weak") / "run";
     fs::copy(run, weak, fs::copy_options::recursive);
     std::string toml = test::read_file(weak / "resolved.toml");
-    const auto at = toml.find("cohesion = ");
+    const auto at = toml.find("cohesion = ", toml.find("[materials."));
     REQUIRE(at != std::string::npos);
     toml.replace(at, toml.find('\n', at) - at, "cohesion = 300.0");
     std::ofstream(weak / "resolved.toml") << toml;

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,8 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "../test_util.hpp"
 #include "seisph/engine.hpp"
@@ -128,6 +131,37 @@ TEST_CASE(
     CHECK(nonfinite_in_vtu(out / "vtk" / "final.vtu") == 0);
     // The shaking did something: the crest moved (the slope at 1 g is not expected to stand still).
     CHECK(summary.find("\"max_displacement_m\": 0,") == std::string::npos);
+    // Nothing leaves through the free-field sides: every soil particle ends between the
+    // innermost side layers (at 1 g, before the free field contained the soil, particles were
+    // pushed through the layers of the full-resolution study slopes).
+    std::istringstream csv(test::read_file(out / "particles/final.csv"));
+    std::string line;
+    std::getline(csv, line);  // header: id,kind,material,x,...
+    double ff_left_inner = -1e300, ff_right_inner = 1e300, soil_min = 1e300, soil_max = -1e300;
+    std::vector<std::pair<std::string, double>> rows;
+    while (std::getline(csv, line)) {
+        std::stringstream ls(line);
+        std::string id, kind, material, x;
+        std::getline(ls, id, ','), std::getline(ls, kind, ','), std::getline(ls, material, ','),
+            std::getline(ls, x, ',');
+        rows.emplace_back(kind, std::stod(x));
+    }
+    double ff_min = 1e300, ff_max = -1e300;
+    for (const auto& [kind, x] : rows)
+        if (kind == "free_field") ff_min = std::min(ff_min, x), ff_max = std::max(ff_max, x);
+    const double mid = 0.5 * (ff_min + ff_max);
+    for (const auto& [kind, x] : rows) {
+        if (kind == "free_field") {
+            if (x < mid) ff_left_inner = std::max(ff_left_inner, x);
+            else ff_right_inner = std::min(ff_right_inner, x);
+        } else if (kind == "soil") {
+            soil_min = std::min(soil_min, x), soil_max = std::max(soil_max, x);
+        }
+    }
+    INFO("soil x in [" << soil_min << ", " << soil_max << "], free-field inner layers at " << ff_left_inner
+                       << " and " << ff_right_inner);
+    CHECK(soil_min > ff_left_inner);
+    CHECK(soil_max < ff_right_inner);
 }
 
 TEST_CASE("the smallest valid case (six soil particles in a box) runs and writes finite results") {

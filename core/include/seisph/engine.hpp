@@ -224,7 +224,6 @@ private:
     double ke_peak_ = 0, rest_since_ = -1;  ///< stop_at_rest: stage peak, time KE fell below
     std::size_t rest_steps_ = 0;
     std::vector<StageReport> stage_reports_;
-    std::vector<double> pos_built_;  ///< positions at the last neighbour rebuild (kDim * n)
     long long rebuild_offset_ = 0;   ///< rebuilds counted before a resume, less the restoring ones
     double wall_before_ = 0;         ///< wall seconds of the sessions before a resume
     std::chrono::steady_clock::time_point run_wall0_{};  ///< when this session's run() began

@@ -43,6 +43,9 @@ public:
     double radius() const { return radius_; }
     double skin() const { return skin_; }
     std::size_t bytes() const;
+    /// Positions at the last rebuild (kDim * n, interleaved, in the current particle order):
+    /// what needs_rebuild() measures the motion from (checkpoints save them).
+    const std::vector<double>& positions_at_build() const { return pos_at_build_; }
 
 private:
     double radius_, skin_;

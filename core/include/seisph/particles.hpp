@@ -53,6 +53,8 @@ public:
     /// Reorder: new particle i is old particle order[i]. All fields move together.
     void permute(std::span<const std::uint32_t> order);
 
+    /// Release the capacity that appending particles one by one left beyond size().
+    void shrink_to_fit();
     /// Bytes held by particle data (fields and attributes), for the memory budget.
     std::size_t bytes() const;
 

@@ -29,7 +29,7 @@
 
 namespace seisph {
 
-inline constexpr int kPluginApiVersion = 3;
+inline constexpr int kPluginApiVersion = 4;
 
 class Registry;
 
@@ -105,6 +105,14 @@ struct ElasticModuli {
     double poisson() const { return (3 * bulk - 2 * shear) / (2 * (3 * bulk + shear)); }
 };
 
+/// Mohr-Coulomb shear strength of a model (for boundaries that stand for more of the same
+/// soil, e.g. free-field columns). `defined` is false for a model without one (elastic).
+struct ShearStrength {
+    bool defined = false;
+    double cohesion = 0;        ///< Pa
+    double friction_deg = 0;    ///< degrees
+};
+
 /// A batch of particles of one material whose stress is to be advanced by dt.
 /// The engine has applied the Jaumann (spin) rotation already (Jaumann rate is kinematic,
 /// the same for every model); the model adds the material part from the strain rate.
@@ -149,6 +157,8 @@ public:
     virtual void bind(ParticleStore&) {}
     /// Elastic moduli: they set the P-wave speed (time step, viscosity) and the K0 state.
     virtual ElasticModuli elastic() const = 0;
+    /// Mohr-Coulomb strength, where the model has one (default: none).
+    virtual ShearStrength strength() const { return {}; }
     /// Advance the stress of every particle in the batch.
     virtual void update(const StressBatch& batch) = 0;
     /// Internal state that is not in ParticleStore fields, for checkpoints (default: none).
@@ -181,6 +191,7 @@ struct BodyInfo {
     double density = 0;   ///< of the body's material
     std::uint8_t material = 0;
     ElasticModuli elastic{};   ///< of the material's first-stage model
+    ShearStrength strength{};  ///< of the first of the material's models that has one
     std::vector<Vec> polygon;  ///< the body's outline as configured
 };
 

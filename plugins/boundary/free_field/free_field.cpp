@@ -28,6 +28,7 @@ struct Column {
     double y_base = 0, dy = 0, height = 0;
     double rho = 0, G = 0, M = 0, lambda = 0, k0 = 0;
     std::vector<double> vx, vy, tau, syy;
+    std::vector<double> tau_max;  ///< Mohr-Coulomb shear strength per cell (empty = elastic)
 
     void init(double yb, double h, double dy_target) {
         y_base = yb, height = h;
@@ -48,6 +49,7 @@ struct Column {
         for (std::size_t j = 0; j < n; ++j) {
             tau[j] += dt * G * (vx[j + 1] - vx[j]) / dy;
             syy[j] += dt * M * (vy[j + 1] - vy[j]) / dy;
+            if (!tau_max.empty()) tau[j] = std::clamp(tau[j], -tau_max[j], tau_max[j]);
         }
     }
     // Linear interpolation of node values (velocities) and of cell values (stresses).
@@ -73,6 +75,8 @@ public:
         }
         layers_ = static_cast<int>(p.integer("layers"));
         k0_ = p.real("k0");
+        friction_deg_ = p.real("friction_angle") * 180.0 / M_PI;  // declared in deg, stored in rad
+        cohesion_ = p.real("cohesion");
         walls_.kind = Kind::free_field;
         ex_.copy_velocity = true;
     }
@@ -110,6 +114,23 @@ public:
             c.lambda = c.M - 2 * c.G;
             c.k0 = k0_ > 0 ? k0_ : nu / (1 - nu);
             c.init(lo[1], top - lo[1], scene.dx);
+            // Strength of the column: as configured, else that of the soil's plastic model.
+            double phi_deg = friction_deg_, coh = cohesion_;
+            if (phi_deg < 0 || coh < 0) {
+                const bool from_soil = mat.strength.defined;
+                if (phi_deg < 0) phi_deg = from_soil ? mat.strength.friction_deg : 0.0;
+                if (coh < 0) coh = from_soil ? mat.strength.cohesion : 0.0;
+            }
+            if (phi_deg > 0 || coh > 0) {
+                // Elastic-perfectly plastic in shear on horizontal planes: |tau| <= c + sigma_v tan(phi),
+                // sigma_v the geostatic vertical stress at the cell centre.
+                c.tau_max.resize(c.tau.size());
+                const double g = -scene.gravity[kDim - 1];
+                for (std::size_t j = 0; j < c.tau.size(); ++j) {
+                    const double depth = c.height - (j + 0.5) * c.dy;
+                    c.tau_max[j] = coh + c.rho * g * depth * std::tan(phi_deg * M_PI / 180.0);
+                }
+            }
             WallLayers w = walls_;
             for (int k = 0; k < wall_side_count; ++k) w.sides[k] = k == side;
             w.lo = lo, w.hi = {hi[0], top};
@@ -119,11 +140,13 @@ public:
             add_wall_layers(ps, w, group, scene.dx, ex_.normal, -1);
             for (std::size_t i = first; i < ps.size(); ++i) ps.data(f_side_)[i] = side == wall_left ? 0.0 : 1.0;
             os << ' ' << wall_side_name(side) << " (column " << c.height << " m, Vs " << std::sqrt(c.G / c.rho)
-               << " m/s, K0 " << c.k0 << ")";
+               << " m/s, K0 " << c.k0;
+            if (c.tau_max.empty()) os << ", elastic)";
+            else os << ", |tau| <= " << coh << " Pa + sigma_v tan " << phi_deg << " deg)";
         }
         os << (dashpots_ ? ", Lysmer dashpots" : ", no dashpots");
         os << "; soil that crosses a side face is put back on it";
-        face_[0] = lo[0], face_[1] = hi[0];
+        face_[0] = lo[0], face_[1] = hi[0], dx_ = scene.dx;
         gravity_ = -scene.gravity[kDim - 1];
         describe_ = os.str();
     }
@@ -172,7 +195,8 @@ private:
     // penetration, so under strong shaking a soil particle can be pushed through the layers
     // and leave the domain. A soil particle that crosses a side face is put back on the face
     // (which moves with the base) and loses its velocity into the column, relative to the
-    // base. Particles that stay inside are untouched, so the wave transmission is unchanged.
+    // base. "Put back" is a reflection about the face, limited to dx/2 inside it: projecting
+    // onto the face itself would stack particles at one x, where pairs can coincide. Particles that stay inside are untouched, so the wave transmission is unchanged.
     void contain_soil(const BoundaryStep& st) {
         ParticleStore& ps = st.store;
         const FieldId fp = ps.require(field::pos), fv = ps.require(field::vel);
@@ -185,10 +209,10 @@ private:
         for (std::size_t i = 0; i < n; ++i) {
             if (kind[i] != Kind::soil) continue;
             if (left && x[i] < xl) {
-                x[i] = xl;
+                x[i] = std::min(2 * xl - x[i], xl + 0.5 * dx_);
                 vx[i] = std::max(vx[i], vb);
             } else if (right && x[i] > xr) {
-                x[i] = xr;
+                x[i] = std::max(2 * xr - x[i], xr - 0.5 * dx_);
                 vx[i] = std::min(vx[i], vb);
             }
         }
@@ -230,10 +254,11 @@ private:
     WallLayers walls_;
     WallExtrapolation ex_;
     int layers_ = 0;
-    double k0_ = 0, gravity_ = 0;
+    double k0_ = 0, gravity_ = 0, friction_deg_ = 0, cohesion_ = 0;
     FieldId f_side_ = -1;
     Column columns_[2];
-    double face_[2] = {0, 0};      // x of the left and right soil faces at rest
+    double face_[2] = {0, 0};  // x of the left and right soil faces at rest
+    double dx_ = 0;
     std::string describe_;
 };
 
@@ -248,6 +273,12 @@ SEISPH_PLUGIN(registry) {
             strings_param("sides", std::vector<std::string>{"left", "right"}, {"left", "right"}, "sides to build"),
             bool_param("dashpots", true, "viscous dashpots on the difference between soil and free-field motion"),
             real_param("k0", "-", 0.0, "lateral earth pressure coefficient of the free field (0 = nu/(1-nu))").range(0, 10),
+            real_param("friction_angle", "deg", -1.0,
+                       "friction angle of the free-field columns: their shear stress is capped at c + sigma_v tan(phi), "
+                       "as the soil's would be (-1 = the soil model's own; 0 with cohesion 0 = elastic columns)")
+                .range(-1.0, 90.0, false, true),
+            real_param("cohesion", "Pa", -1.0, "cohesion of the free-field columns (-1 = the soil model's own)")
+                .range(-1.0, INFINITY),
             layers,
         },
         [](const ParamValues& p) { return std::make_unique<FreeField>(p); });

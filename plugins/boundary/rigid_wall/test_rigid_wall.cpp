@@ -37,7 +37,7 @@ TEST_CASE("rigid_wall builds enough layers to cover the kernel support") {
     ParticleStore ps = base_store();
     wall->bind(ps);
     const double dx = 0.1;
-    BodyInfo body{"b", {0, 0}, {1, 1}, 2000, 0, {}, {}};
+    BodyInfo body{"b", {0, 0}, {1, 1}, 2000, 0, {}, {}, {}};
     SceneInfo scene{dx, 0.12, 0.24, {0, -9.81}, std::span<const BodyInfo>(&body, 1)};
     wall->generate(ps, scene, 1);
     // 3 layers (0.24 / 0.1 rounded up): base 3 x (10 + 6), two sides 3 x 10 each
@@ -54,7 +54,7 @@ TEST_CASE("rigid_wall extrapolates a hydrostatic stress across the base and mirr
     ParticleStore ps = base_store();
     wall->bind(ps);
     const double dx = 0.1, rho = 2000, g = 9.81;
-    BodyInfo body{"b", {0, 0}, {1, 1}, rho, 0, {}, {}};
+    BodyInfo body{"b", {0, 0}, {1, 1}, rho, 0, {}, {}, {}};
     SceneInfo scene{dx, 0.12, 0.24, {0, -g}, std::span<const BodyInfo>(&body, 1)};
     wall->generate(ps, scene, 1);
     const std::size_t n_wall = ps.size();
