@@ -102,6 +102,10 @@ void ParticleStore::permute(std::span<const std::uint32_t> order) {
     apply_order(group, order, tg);
     std::vector<std::uint32_t> ti;
     apply_order(id, order, ti);
+    // Reorders are rare (Verlet skin): one allocation each costs less than keeping a spare
+    // column of n doubles (8 bytes per particle) for the whole run.
+    scratch_.clear();
+    scratch_.shrink_to_fit();
 }
 
 void ParticleStore::shrink_to_fit() {

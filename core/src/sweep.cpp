@@ -654,7 +654,7 @@ struct Row {
     int exit_code = -1;
     double wall_s = NAN, sim_time = NAN;
     double steps = NAN, particles = NAN, soil_area = NAN;
-    double max_disp = NAN, influence = NAN, runout = NAN;
+    double max_disp = NAN, influence = NAN, runout = NAN, toe_runout = NAN;
     std::map<double, double> volumes;  ///< threshold -> m^3
     double fs = NAN, k_y = NAN, height = NAN;
     double run_fs = NAN, run_k_y = NAN, newmark = NAN, slip_iou = NAN, slip_bishop_iou = NAN;
@@ -845,6 +845,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         r.max_disp = sum->number_at("metrics.max_displacement_m");
         r.influence = sum->number_at("metrics.influence_range_m");
         r.runout = sum->number_at("metrics.runout_m");
+        r.toe_runout = sum->number_at("metrics.toe_runout_m");
         if (const JVal* v = sum->at("metrics.sliding_volume_m3"); v && v->type == JVal::object)
             for (const auto& [k, val] : v->members) {
                 const double t = std::strtod(k.c_str(), nullptr);
@@ -866,7 +867,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         os << "case";
         for (const auto& a : s.axis_names) os << "," << a;
         os << ",status,exit_code,wall_s,steps,particles,sim_time_s,max_displacement_m,influence_"
-              "range_m,runout_m";
+              "range_m,runout_m,toe_runout_m";
         for (double t : thresholds) os << ",sliding_volume_m3_" << threshold_text(t);
         os << ",soil_volume_m3,slope_height_m,max_displacement_over_height,bishop_fs,bishop_k_y,"
               "run_fs_static,run_"
@@ -879,7 +880,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             os << "," << r.status << "," << r.exit_code << "," << csv_number(r.wall_s) << ","
                << csv_number(r.steps) << "," << csv_number(r.particles) << ","
                << csv_number(r.sim_time) << "," << csv_number(r.max_disp) << ","
-               << csv_number(r.influence) << "," << csv_number(r.runout);
+               << csv_number(r.influence) << "," << csv_number(r.runout) << "," << csv_number(r.toe_runout);
             for (double t : thresholds) {
                 auto it = r.volumes.find(t);
                 os << "," << (it == r.volumes.end() ? "" : csv_number(it->second));

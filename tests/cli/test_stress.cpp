@@ -226,11 +226,13 @@ TEST_CASE(
     CHECK(vmax < 0.1);
 }
 
-// KNOWN FAILURE (may_fail: reported, does not fail the suite; issue 6 keeps the target): the
-// budget is 400 B/particle at 10^6 particles; the elastic column holds about 440 (21 field
-// doubles, 20 neighbours x (4 B index + 4 B kernel factor), the Verlet and checkpoint
-// rebuild positions).
-TEST_CASE("10^6 particles within 400 bytes per particle (issue 6 budget)" * doctest::may_fail()) {
+// The budget is 400 B/particle at 10^6 particles. The elastic column holds 392.5: 24 field
+// doubles (192 B) and 8 B of attributes, 19 neighbours x (4 B index + 4 B kernel factor),
+// the positions at the last rebuild (16 B), cells and index lists. (It was 447 before the
+// particle columns were shrunk to size after generation and the spare permutation column
+// was released.) Drucker-Prager adds eps_p and, with artificial stress, 3 more columns:
+// about 425 B, over budget (issue 6).
+TEST_CASE("10^6 particles within 400 bytes per particle (issue 6 budget)") {
     Registry reg;
     test::use_build_plugins(reg);
     const std::string text =
