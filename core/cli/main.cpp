@@ -1,4 +1,5 @@
 // seisph command line: dispatches to the commands registered by cmd_*.cpp (DESIGN.md section 4).
+#include <algorithm>
 #include <iostream>
 
 #include "cli.hpp"
@@ -23,7 +24,14 @@ int main(int argc, char** argv) {
         }
         std::vector<std::string> names;
         for (const auto& c : cli::commands()) {
-            if (c.name == cmd) return c.fn(args);
+            if (c.name == cmd) {
+                if (std::find(args.begin(), args.end(), "--help") != args.end() ||
+                    std::find(args.begin(), args.end(), "-h") != args.end()) {
+                    std::cout << cli::usage();
+                    return kExitOk;
+                }
+                return c.fn(args);
+            }
             names.push_back(c.name);
         }
         std::string msg = "unknown command '" + cmd + "'";
