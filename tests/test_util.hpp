@@ -1,7 +1,12 @@
 // Helpers shared by the test suites.
 #pragma once
 
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <fstream>
 #include <unistd.h>
 #include <sstream>
@@ -30,6 +35,23 @@ inline std::filesystem::path temp_dir(const std::string& name) {
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;
+}
+
+/// Exit code and combined stdout + stderr of one `seisph ARGS` command.
+struct CliResult {
+    int code;
+    std::string output;
+};
+
+inline CliResult seisph_cli(const std::string& args) {
+    const std::string cmd = std::string(SEISPH_EXE) + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) throw std::runtime_error("popen failed: " + cmd);
+    std::string out;
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+    const int status = pclose(p);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 }  // namespace seisph::test

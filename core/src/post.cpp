@@ -537,6 +537,16 @@ std::size_t need_column(const std::map<std::string, std::size_t>& h, const std::
 
 }  // namespace
 
+// The fields of one data row; a row shorter than the header is an error naming file and line.
+static std::vector<std::string> row_fields(const std::string& line, std::size_t columns,
+                                           const std::filesystem::path& file, std::size_t line_no) {
+    auto f = split_csv(line);
+    if (f.size() < columns)
+        throw InputError(file.string() + ":" + std::to_string(line_no) + ": " + std::to_string(f.size()) +
+                         " columns, the header has " + std::to_string(columns));
+    return f;
+}
+
 PostParticles read_particles_csv(const std::filesystem::path& file, const Case& c) {
     if (kDim != 2) throw InputError(file.string() + ": reading particles back is 2D only");
     const auto lines = read_lines(file);
@@ -549,22 +559,13 @@ PostParticles read_particles_csv(const std::filesystem::path& file, const Case& 
     const double vol = std::pow(c.dx, kDim);  // as the engine sets the mass
     for (std::size_t ln = 1; ln < lines.size(); ++ln) {
         if (lines[ln].empty()) continue;
-        const auto f = split_csv(lines[ln]);
-        if (f.size() < h.size())
-            throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": " +
-                             std::to_string(f.size()) + " columns, the header has " +
-                             std::to_string(h.size()));
+        const auto f = row_fields(lines[ln], h.size(), file, ln + 1);
         const std::string& kind = f[col[0]];
         Kind k = Kind::soil;
-        if (kind == "soil")
-            k = Kind::soil;
-        else if (kind == "wall")
-            k = Kind::wall;
-        else if (kind == "fixity")
-            k = Kind::fixity;
-        else if (kind == "free_field")
-            k = Kind::free_field;
-        else
+        bool known = false;
+        for (Kind candidate : {Kind::soil, Kind::wall, Kind::fixity, Kind::free_field})
+            if (kind == kind_name(candidate)) k = candidate, known = true;
+        if (!known)
             throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": kind \"" + kind +
                              "\" is not soil, wall, fixity or free_field");
         p.kind.push_back(k);
@@ -613,11 +614,7 @@ std::vector<MonitorSeries> read_monitors_csv(const std::filesystem::path& file, 
     base = MonitorSeries{};
     for (std::size_t ln = 1; ln < lines.size(); ++ln) {
         if (lines[ln].empty()) continue;
-        const auto f = split_csv(lines[ln]);
-        if (f.size() < h.size())
-            throw InputError(file.string() + ":" + std::to_string(ln + 1) + ": " +
-                             std::to_string(f.size()) + " columns, the header has " +
-                             std::to_string(h.size()));
+        const auto f = row_fields(lines[ln], h.size(), file, ln + 1);
         const std::string& name = f[col[1]];
         MonitorSeries* m = nullptr;
         if (name == "base_input")

@@ -23,21 +23,9 @@ namespace fs = std::filesystem;
 using namespace seisph;
 
 namespace {
-struct Result {
-    int code;
-    std::string output;
-};
+using Result = test::CliResult;
 
-Result cli(const std::string& args) {
-    const std::string cmd = std::string(SEISPH_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::string out;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+Result cli(const std::string& args) { return test::seisph_cli(args); }
 
 std::string ck_case() {
     return (test::source_dir() / "tests/data/checkpoint_case.toml").string();

@@ -16,21 +16,8 @@ namespace fs = std::filesystem;
 using namespace seisph;
 
 namespace {
-struct Result {
-    int code;
-    std::string output;
-};
-
-Result seisph_cli(const std::string& args) {
-    const std::string cmd = std::string(SEISPH_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::string out;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using Result = test::CliResult;
+using test::seisph_cli;
 
 std::string expected_fragment(const fs::path& f) {
     const std::string text = test::read_file(f);

@@ -17,21 +17,9 @@ namespace fs = std::filesystem;
 using namespace seisph;
 
 namespace {
-struct Result {
-    int code;
-    std::string output;
-};
+using Result = test::CliResult;
 
-Result run_cli(const std::string& args) {
-    const std::string cmd = std::string(SEISPH_EXE) + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::string out;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+Result run_cli(const std::string& args) { return test::seisph_cli(args); }
 
 // The number after `key` in a text ("key": 1.25 or key = 1.25).
 double number_after(const std::string& text, const std::string& key) {

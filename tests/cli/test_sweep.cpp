@@ -17,21 +17,9 @@ namespace fs = std::filesystem;
 using namespace seisph;
 
 namespace {
-struct Result {
-    int code;
-    std::string output;
-};
+using Result = test::CliResult;
 
-Result sweep_cli(const std::string& args) {
-    const std::string cmd = std::string(SEISPH_EXE) + " sweep " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::string out;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-    const int status = pclose(p);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+Result sweep_cli(const std::string& args) { return test::seisph_cli(std::string("sweep ").append(args)); }
 
 using Table = std::vector<std::map<std::string, std::string>>;
 
