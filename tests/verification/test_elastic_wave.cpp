@@ -2,6 +2,9 @@
 // Vp = sqrt((K + 4G/3)/rho) (259.4 m/s for E = 100 MPa, nu = 0.3, rho = 2000).
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
 
 #include "run_case.hpp"
 #include "seisph/case.hpp"
@@ -60,4 +63,134 @@ TEST_CASE("momentum_correction conserves linear momentum of a free body") {
     CHECK(std::abs(p1[1] - p0[1]) < 1e-10 * p1[2]);
     // not trivially at rest: the pulse has spread through the block
     CHECK(p1[2] > 0.5 * p0[2]);
+}
+
+namespace {
+// An engine on a jittered free block at rest, ready for one step of 1e-9 s with no stress, no
+// viscosity and no gravity: the step leaves a prescribed velocity field as it was (to ~1e-7),
+// and velgrad then holds the operator's gradient of it.
+std::unique_ptr<Engine> probe_block(Registry& reg, const std::string& discretisation,
+                                    const char* max) {
+    const std::string text =
+        "[case]\nname = \"probe\"\n"
+        "[discretisation]\nspacing = 0.005\njitter = 0.1\nh_factor = 1.3\n" +
+        discretisation +
+        "[physics]\ngravity = [0.0, 0.0]\nartificial_viscosity = { alpha = 0.0 }\n[time]\ndt = "
+        "1e-9\n"
+        "[materials.block]\nmodel = \"linear_elastic\"\ndensity = 1000.0\nyoung_modulus = 2.0e6\n"
+        "poisson_ratio = 0.3\n"
+        "[bodies.block]\nmaterial = \"block\"\nmin = [0.0, 0.0]\nmax = " +
+        std::string(max) +
+        "\n"
+        "[[stages]]\nduration = 1.0\n";
+    auto e = std::make_unique<Engine>(parse_case(text, "probe.toml", {}, reg), reg);
+    e->begin_stage(0);
+    return e;
+}
+}  // namespace
+
+// The corrected velocity gradient (gradient_correction, the default) is exact for a linear
+// velocity field at every particle of a jittered block, free surfaces and corners included; the
+// plain SPH sum is not (its kernel sum is cut at a surface). For a quadratic field the first-order
+// correction is off by the Hessian times the stencil's off-centre moment, about 0.3 dx at a
+// surface row: the operator error behind the plate's stiffness deficit (test_plate_spectrum.cpp).
+TEST_CASE(
+    "corrected velocity gradient: exact for linear fields at free surfaces, the plain sum is not") {
+    Registry reg;
+    test::use_build_plugins(reg);
+    struct Field {
+        double a[2][2], q;  // v = a x + q (3 x^2 - 2 x y + y^2, -x^2 + 4 x y + 2 y^2)
+    };
+    auto worst = [&](bool corrected, const Field& f, double& interior) {
+        auto e = probe_block(
+            reg, std::string("gradient_correction = ") + (corrected ? "true" : "false") + "\n",
+            "[0.1, 0.05]");
+        ParticleStore& ps = e->particles();
+        const FieldId fx = ps.find(field::pos), fv = ps.find(field::vel),
+                      fl = ps.find(field::velgrad);
+        std::vector<std::array<double, 4>> exact(ps.size());
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+            const double x = ps.data(fx, 0)[i], y = ps.data(fx, 1)[i];
+            ps.data(fv, 0)[i] =
+                f.a[0][0] * x + f.a[0][1] * y + f.q * (3 * x * x - 2 * x * y + y * y);
+            ps.data(fv, 1)[i] =
+                f.a[1][0] * x + f.a[1][1] * y + f.q * (-x * x + 4 * x * y + 2 * y * y);
+            exact[i] = {f.a[0][0] + f.q * (6 * x - 2 * y), f.a[0][1] + f.q * (-2 * x + 2 * y),
+                        f.a[1][0] + f.q * (-2 * x + 4 * y), f.a[1][1] + f.q * (4 * x + 4 * y)};
+        }
+        std::vector<std::array<double, 2>> x0(ps.size());
+        for (std::size_t i = 0; i < ps.size(); ++i) x0[i] = {ps.data(fx, 0)[i], ps.data(fx, 1)[i]};
+        e->step();
+        double out = 0;
+        interior = 0;
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+            double err = 0;
+            for (int k = 0; k < 4; ++k)
+                err = std::max(err, std::abs(ps.data(fl, k)[i] - exact[i][k]));
+            out = std::max(out, err);
+            if (x0[i][0] > 0.02 && x0[i][0] < 0.08 && x0[i][1] > 0.02 && x0[i][1] < 0.03)
+                interior = std::max(interior, err);
+        }
+        return out;
+    };
+    const Field linear{{{0.3, -0.2}, {0.5, 0.1}}, 0.0}, quadratic{{{0, 0}, {0, 0}}, 1.0};
+    double in_c = 0, in_p = 0, in_q = 0;
+    const double lin_c = worst(true, linear, in_c), lin_p = worst(false, linear, in_p);
+    const double quad_c = worst(true, quadratic, in_q);
+    MESSAGE("linear field (|grad| 0.5 1/s): largest error corrected "
+            << lin_c << " 1/s, plain " << lin_p << " (interior " << in_p << ")");
+    MESSAGE("quadratic field (Hessian 2-6 1/(m s)): corrected, largest error "
+            << quad_c << " 1/s, interior " << in_q);
+    CHECK(lin_c < 1e-9);  // round-off: C is summed with the same cached kernel factors
+    CHECK(lin_p > 0.05);  // the cut kernel sum at a surface: tens of percent of the gradient
+}
+
+// The corrected momentum term (momentum_correction) is the adjoint of the corrected velocity
+// gradient, so the stress power sum_i V_i sigma_i : L_i equals minus the power of the stress
+// forces, sum_i m_i a_i . v_i: what the pair terms take out of the kinetic energy goes into the
+// strain energy. So is the paper's plain form with the plain gradient. The default (corrected
+// gradient, plain momentum sum) is not: there the two differ. Random stresses and velocities on a
+// jittered free block, one step of 1e-9 s.
+TEST_CASE(
+    "momentum and velocity-gradient operators are adjoint with momentum_correction, and in plain "
+    "SPH") {
+    Registry reg;
+    test::use_build_plugins(reg);
+    auto mismatch = [&](const std::string& discretisation) {
+        auto e = probe_block(reg, discretisation, "[0.06, 0.04]");
+        ParticleStore& ps = e->particles();
+        const FieldId fv = ps.find(field::vel), fl = ps.find(field::velgrad),
+                      fs = ps.find(field::stress), fa = ps.find(field::acc),
+                      fm = ps.find(field::mass), fr = ps.find(field::rho);
+        std::uint64_t seed = 12345;
+        auto rnd = [&seed] {  // uniform in [-1, 1)
+            seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+            return static_cast<double>(seed >> 11) / 4503599627370496.0 - 1.0;
+        };
+        std::vector<double> v0(2 * ps.size()), s0(3 * ps.size());
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+            for (int d = 0; d < 2; ++d) ps.data(fv, d)[i] = v0[2 * i + d] = rnd();
+            for (int c = 0; c < 3; ++c) s0[3 * i + c] = 1000.0 * rnd();
+            ps.data(fs, 0)[i] = s0[3 * i], ps.data(fs, 1)[i] = s0[3 * i + 1],
+                        ps.data(fs, 3)[i] = s0[3 * i + 2];
+        }
+        e->step();
+        double force_power = 0, stress_power = 0, scale = 0;
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+            const double m = ps.data(fm)[i], V = m / ps.data(fr)[i];
+            force_power += m * (ps.data(fa, 0)[i] * v0[2 * i] + ps.data(fa, 1)[i] * v0[2 * i + 1]);
+            const double sl = s0[3 * i] * ps.data(fl, 0)[i] +
+                              s0[3 * i + 2] * (ps.data(fl, 1)[i] + ps.data(fl, 2)[i]) +
+                              s0[3 * i + 1] * ps.data(fl, 3)[i];
+            stress_power += V * sl;
+            scale += std::abs(V * sl);
+        }
+        MESSAGE(discretisation.substr(0, discretisation.size() - 1)
+                << ": sum m a.v = " << force_power << " W/m, sum V sigma:L = " << stress_power
+                << " W/m (sum |V sigma:L| = " << scale << ")");
+        return std::abs(force_power + stress_power) / scale;
+    };
+    CHECK(mismatch("momentum_correction = true\n") < 1e-6);
+    CHECK(mismatch("gradient_correction = false\n") < 1e-6);
+    CHECK(mismatch("gradient_correction = true\n") > 1e-3);
 }

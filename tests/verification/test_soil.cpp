@@ -238,7 +238,14 @@ TEST_CASE("oscillating plate without artificial stress shows the tensile instabi
 }
 
 // KNOWN FAILURE (may_fail): at H/dx = 10 the period is 0.2752 s against 0.2541 s (8.3 % long),
-// 0.2862 s (12.7 %) before momentum_correction; issue 3 stays open on the rest. Measured (issue 3):
+// 0.2862 s (12.7 %) before momentum_correction; issue 3 stays open on the rest. The discrete
+// stiffness matrix of the same plate (test_plate_spectrum.cpp: no artificial stress, viscosity or
+// XSPH, linearised about the unstressed state) has its first bending mode at 0.2641 s (+3.9 %):
+// the surface rows' operator error is half of the 8.3 %, and the other half comes with the
+// artificial stress and the tensile instability it holds back. The linear spectrum of a
+// second-order (quadratic Taylor) correction is right (0.2567 s, +1.0 %), but its surface weights
+// amplify grid-scale noise about 120-fold: the time-domain plate ran 50 % long. A smaller
+// amplitude (V_f = 0.001) is no better: 0.2819 s (+10.9 %). Measured (issue 3):
 // - Not the clamp. A free-free plate (no boundary at all, L = 0.4 m, first mode kL = 4.730,
 //   Timoshenko 0.1613 s, Euler-Bernoulli 0.1597 s) is as long: 0.1776 s (+10.1 % on Timoshenko),
 //   0.1718 s (+6.5 %) with momentum_correction. A genuine clamp (plate material continued 3 dx or
