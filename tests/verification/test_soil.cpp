@@ -111,7 +111,10 @@ TEST_CASE("random jitter of 1 % dx: no blow-up, the same collapse run-out within
 // converged, so the experiments' run-out (the deposit's far end) is about 0.43-0.46 m here, close
 // to the mu(I) continuum's 2.2 a (Lagree, Staron & Popinet 2011: 0.42 m) and short of the true-2D
 // rod law extrapolated below its range (Nguyen, Bui & Fukagawa 2015, 3.25 a^0.96: 0.53 m).
-TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m, height 0.1 m +- 5 %, failure line 54.9 +- 3 deg" *
+// The tolerances are VERIFICATION.md B.8's: run-out +-10 % (of the 0.32-0.38 m band: 0.288-0.418 m),
+// height +-5 %, failure line +-3 deg.
+TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m +- 10 %, height 0.1 m +- 5 %, "
+          "failure line 54.9 +- 3 deg" *
           doctest::may_fail()) {
     const auto r = test::run_case("configs/validation/bui2008_collapse.toml", {{"discretisation.spacing", "0.005"}},
                                   "bui-collapse");
@@ -119,8 +122,8 @@ TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m, height 0.1 m +- 5 %,
                  angle = metric(r.summary, "failure_angle_deg");
     MESSAGE("run-out " << runout << " m, final height " << height << " m, failure line " << angle << " deg");
     CHECK(height == doctest::Approx(0.1).epsilon(0.05));
-    CHECK(runout >= 0.32);
-    CHECK(runout <= 0.38);
+    CHECK(runout >= 0.9 * 0.32);
+    CHECK(runout <= 1.1 * 0.38);
     CHECK(std::abs(angle - (45.0 + 19.8 / 2)) <= 3.0);
 }
 
