@@ -597,6 +597,18 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
                                                    "displacement that counts as moved (0 = one spacing)").range(0, INFINITY));
         c.post.runout_origin = r.real(real_param("runout_origin", "m", 0.0, "x from which runout_m is measured"));
         {
+            auto th = reals_param("front_thickness", "m", std::vector<double>{}, -1,
+                                  "deposit thicknesses at which front_at_thickness_m reports the deposit's "
+                                  "front (the thickness is the soil area per unit length in bins of "
+                                  "front_bin); runout_m is the end of the coherent mass, whose thickness "
+                                  "scales with the spacing");
+            th.range(0, INFINITY, true);
+            c.post.front_thickness = r.reals(th);
+        }
+        c.post.front_bin = r.real(real_param("front_bin", "m", 0.0,
+                                             "bin width of front_at_thickness_m (0 = 4 spacings)")
+                                      .range(0, INFINITY));
+        {
             auto th = reals_param("thresholds", "m", std::vector<double>{0.1, 0.2, 0.3, 0.4}, -1,
                                   "displacement thresholds of the sliding volume");
             th.range(0, INFINITY, true);

@@ -87,6 +87,38 @@ Json run_metrics(const Case& c, const PostParticles& p) {
     Json m = Json::object();
     m["runout_m"] =
         xfront + 0.5 * c.dx - c.post.runout_origin;  // front of the foremost particle's cell
+    if (!c.post.front_thickness.empty()) {
+        // Deposit thickness h(x) = soil area per unit length in bins of width b from the
+        // soil's leftmost particle. For each thickness t, the front is where h falls below t
+        // at the end of the contiguous run of bins (one thinner bin allowed, as for
+        // runout_m), linearly interpolated between bin centres.
+        const double b = c.post.front_bin > 0 ? c.post.front_bin : 4.0 * c.dx;
+        std::vector<double> h;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            if (p.kind[i] != Kind::soil) continue;
+            const auto k = static_cast<std::size_t>((p.pos[0][i] - xmin) / b);
+            if (k >= h.size()) h.resize(k + 1, 0.0);
+            h[k] += c.dx * c.dx / b;  // 2D: each particle stands for dx^2 of soil
+        }
+        for (double t : c.post.front_thickness) {
+            std::size_t lastk = h.size();  // none yet
+            for (std::size_t k = 0; k < h.size(); ++k) {
+                if (h[k] >= t)
+                    lastk = k;
+                else if (lastk == h.size() || k > lastk + 1)
+                    break;
+            }
+            char key[32];
+            std::snprintf(key, sizeof key, "%g", t);
+            if (lastk == h.size()) {
+                m["front_at_thickness_m"][key] = Json();
+                continue;
+            }
+            const double next = lastk + 1 < h.size() ? h[lastk + 1] : 0.0;
+            const double frac = (h[lastk] - t) / (h[lastk] - next);
+            m["front_at_thickness_m"][key] = xmin + (lastk + 0.5 + frac) * b - c.post.runout_origin;
+        }
+    }
     m["max_displacement_m"] = umax;
     m["influence_range_m"] = uxmax;
     m["final_height_m"] = ymax + 0.5 * c.dx;  // top of the highest particle's cell
@@ -1201,6 +1233,14 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
        << fmt(metric(m, "influence_range_m")) << " |\n";
     os << "| runout_m | " << fmt(metric(m, "runout_m")) << " |\n";
     if (m.find("toe_runout_m")) os << "| toe_runout_m (deposit front beyond the toe) | " << fmt(metric(m, "toe_runout_m")) << " |\n";
+    if (const Json* fr = m.find("front_at_thickness_m"))
+        for (double t : c.post.front_thickness) {
+            char key[32];
+            std::snprintf(key, sizeof key, "%g", t);
+            const Json* v = fr->find(key);
+            os << "| front_at_thickness_m at " << key << " m (deposit front where it thins below that) | "
+               << fmt(v ? v->number() : NAN) << " |\n";
+        }
     os << "| final_height_m | " << fmt(metric(m, "final_height_m")) << " |\n";
     for (double thr : c.post.thresholds) {
         char key[32];

@@ -259,3 +259,44 @@ TEST_CASE("slip surfaces without eps_p: the shear strain is fitted from the disp
     const double want = std::hypot(0.004, 0.01);
     for (double g : r.shear_strain) CHECK(g == doctest::Approx(want).epsilon(1e-9));
 }
+
+TEST_CASE("front_at_thickness_m: the deposit front where a known profile thins below each thickness") {
+    // A wedge deposit on x in [0, 1] m at dx = 0.01: columns of round(h / dx) particles for
+    // h(x) = 0.5 (1 - x), so the front at thickness t is x = 1 - 2 t. Bin averages and the
+    // interpolation between bin centres are exact for a linear profile; the columns' rounding
+    // leaves +-dx. A trail of single particles beyond x = 1.2 does not extend the front, and
+    // runout_m (two particles per column) ends where a column still holds two: x = 0.97.
+    Case c;
+    c.dx = 0.01;
+    c.post.front_thickness = {0.02, 0.05, 0.1};
+    c.post.front_bin = 0.04;
+    PostParticles p;
+    auto add = [&p](double x, double y) {
+        p.kind.push_back(Kind::soil);
+        p.group.push_back("soil");
+        p.material.push_back(0);
+        for (int d = 0; d < 2; ++d) {
+            p.pos0[d].push_back(d ? y : x), p.pos[d].push_back(d ? y : x);
+            p.u[d].push_back(0.0), p.vel[d].push_back(0.0);
+        }
+        p.mass.push_back(1), p.density.push_back(1), p.eps_p.push_back(0.0);
+        for (auto& s : p.stress) s.push_back(0.0);
+    };
+    for (int i = 0; i < 100; ++i) {
+        const double x = (i + 0.5) * 0.01;
+        const long n = std::lround(50.0 * (1.0 - x));  // h / dx
+        for (long j = 0; j < n; ++j) add(x, (j + 0.5) * 0.01);
+    }
+    for (int i = 0; i < 10; ++i) add(1.2 + 0.05 * i, 0.005);
+    const Json m = run_metrics(c, p);
+    const Json* fr = m.find("front_at_thickness_m");
+    REQUIRE(fr);
+    for (double t : c.post.front_thickness) {
+        char key[32];
+        std::snprintf(key, sizeof key, "%g", t);
+        const double got = fr->find(key)->number(), want = 1.0 - 2.0 * t;
+        MESSAGE("thickness " << t << " m: front " << got << " m (profile " << want << " m)");
+        CHECK(std::abs(got - want) <= 0.015);
+    }
+    CHECK(m.find("runout_m")->number() == doctest::Approx(0.97).epsilon(0.01));
+}

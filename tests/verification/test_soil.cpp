@@ -13,6 +13,12 @@ double metric(const Json& summary, const std::string& key) {
     REQUIRE(j != nullptr);
     return j->number();
 }
+// Deposit front at a thickness of `t` m ([post] front_thickness), NaN when not reported.
+double front(const Json& summary, const char* t) {
+    const Json* f = summary.find("front_at_thickness_m");
+    const Json* v = f ? f->find(t) : nullptr;
+    return v ? v->number() : NAN;
+}
 }  // namespace
 
 TEST_CASE("a 2 m, 40 degree slope with Bishop FS 1.45 stands under gravity and does not drift") {
@@ -110,7 +116,10 @@ TEST_CASE("random jitter of 1 % dx: no blow-up, the same collapse run-out within
 // bins) at dx = 5 / 2.5 mm: 5 mm thick 0.46 / 0.43 m, 10 mm 0.39 / 0.38 m, 20 mm 0.32 / 0.32 m:
 // converged, so the experiments' run-out (the deposit's far end) is about 0.43-0.46 m here, close
 // to the mu(I) continuum's 2.2 a (Lagree, Staron & Popinet 2011: 0.42 m) and short of the true-2D
-// rod law extrapolated below its range (Nguyen, Bui & Fukagawa 2015, 3.25 a^0.96: 0.53 m).
+// rod law extrapolated below its range (Nguyen, Bui & Fukagawa 2015, 3.25 a^0.96: 0.53 m). As the
+// case reports them ([post] front_thickness, interpolated between 2 cm bin centres), dx = 5 /
+// 2.5 mm: 0.452 / 0.426 m at 5 mm thickness, 0.367 / 0.381 m at 10 mm, 0.312 / 0.311 m at 20 mm,
+// while runout_m goes 0.387 / 0.451 m.
 // The tolerances are VERIFICATION.md B.8's: run-out +-10 % (of the 0.32-0.38 m band: 0.288-0.418 m),
 // height +-5 %, failure line +-3 deg.
 TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m +- 10 %, height 0.1 m +- 5 %, "
@@ -121,6 +130,9 @@ TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m +- 10 %, height 0.1 m
     const double runout = metric(r.summary, "runout_m"), height = metric(r.summary, "final_height_m"),
                  angle = metric(r.summary, "failure_angle_deg");
     MESSAGE("run-out " << runout << " m, final height " << height << " m, failure line " << angle << " deg");
+    MESSAGE("deposit fronts at 5 / 10 / 20 mm thickness (m): " << front(r.summary, "0.005") << " / "
+                                                                  << front(r.summary, "0.01") << " / "
+                                                                  << front(r.summary, "0.02"));
     CHECK(height == doctest::Approx(0.1).epsilon(0.05));
     CHECK(runout >= 0.9 * 0.32);
     CHECK(runout <= 1.1 * 0.38);
@@ -201,13 +213,18 @@ TEST_CASE("column collapse a = 2: an over-frictional material (phi = 60 deg) fal
 // and Lajeunesse (quasi-2D channels: 1.2 a and 1.8 a). Re-measured (issue 3 follow-up, 2 cm bins,
 // dx = 5 / 2.5 mm): fronts at 5 mm thickness 0.64 / 0.62 m ((L - L0)/L0 = 5.4 / 5.2), 10 mm
 // 0.54 / 0.52 m (4.4 / 4.2), 20 mm 0.36 / 0.36 m (2.6): the profile has converged, its far end
-// lies between the mu(I) continuum and the rod law, above the band.
+// lies between the mu(I) continuum and the rod law, above the band. The case now reports these
+// fronts itself ([post] front_thickness, interpolated between 2 cm bin centres): 5.3 / 5.0 at
+// 5 mm thickness, 4.3 / 3.9 at 10 mm, 2.4 / 2.5 at 20 mm (dx = 5 / 2.5 mm).
 TEST_CASE("column collapse a = 2: normalised run-out in [2.40, 3.60], final height / L0 in [0.8, 1.7]" *
           doctest::may_fail()) {
     const auto r = test::run_case("configs/validation/column_collapse_a2.toml", {{"discretisation.spacing", "0.005"}},
                                   "a2-band");
     const double dl = metric(r.summary, "runout_m") / 0.1, hl = metric(r.summary, "final_height_m") / 0.1;
     MESSAGE("(L_inf - L0)/L0 = " << dl << ", H_inf/L0 = " << hl);
+    MESSAGE("the same at fronts of 5 / 10 / 20 mm deposit thickness: " << front(r.summary, "0.005") / 0.1 << " / "
+                                                                       << front(r.summary, "0.01") / 0.1 << " / "
+                                                                       << front(r.summary, "0.02") / 0.1);
     CHECK(dl >= 2.40);
     CHECK(dl <= 3.60);
     CHECK(hl >= 0.8);

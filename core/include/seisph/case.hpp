@@ -81,6 +81,10 @@ struct PostCase {
     bool failure_angle = false;     ///< angle of the line separating moved from static soil
     double moved_threshold = 0;     ///< m; 0 = dx
     double runout_origin = 0;       ///< x from which runout_m is measured
+    /// m: deposit thicknesses (soil area per unit length, in bins of front_bin) at which
+    /// front_at_thickness_m reports the front; empty = none
+    std::vector<double> front_thickness;
+    double front_bin = 0;  ///< m; 0 = 4 spacings
     double pga_lowpass_hz = 50;     ///< PGA from monitor velocities low-passed here (0 = raw)
     std::vector<double> thresholds{0.1, 0.2, 0.3, 0.4};  ///< m, for sliding_volume_m3
     double slip_threshold = 0.2;       ///< m: the slip surface by displacement bounds |u| > this
