@@ -88,15 +88,15 @@ Json run_metrics(const Case& c, const PostParticles& p) {
     m["runout_m"] =
         xfront + 0.5 * c.dx - c.post.runout_origin;  // front of the foremost particle's cell
     if (!c.post.front_thickness.empty()) {
-        // Deposit thickness h(x) = soil area per unit length in bins of width b from the
-        // soil's leftmost particle. For each thickness t, the front is where h falls below t
+        // Deposit thickness h(x) = soil area per unit length in bins of width b from the left
+        // edge of the soil's leftmost cell (x_min - dx/2). For each thickness t, the front is where h falls below t
         // at the end of the contiguous run of bins (one thinner bin allowed, as for
         // runout_m), linearly interpolated between bin centres.
-        const double b = c.post.front_bin > 0 ? c.post.front_bin : 4.0 * c.dx;
+        const double b = c.post.front_bin > 0 ? c.post.front_bin : 4.0 * c.dx, x0 = xmin - 0.5 * c.dx;
         std::vector<double> h;
         for (std::size_t i = 0; i < p.size(); ++i) {
             if (p.kind[i] != Kind::soil) continue;
-            const auto k = static_cast<std::size_t>((p.pos[0][i] - xmin) / b);
+            const auto k = static_cast<std::size_t>((p.pos[0][i] - x0) / b);
             if (k >= h.size()) h.resize(k + 1, 0.0);
             h[k] += c.dx * c.dx / b;  // 2D: each particle stands for dx^2 of soil
         }
@@ -116,7 +116,7 @@ Json run_metrics(const Case& c, const PostParticles& p) {
             }
             const double next = lastk + 1 < h.size() ? h[lastk + 1] : 0.0;
             const double frac = (h[lastk] - t) / (h[lastk] - next);
-            m["front_at_thickness_m"][key] = xmin + (lastk + 0.5 + frac) * b - c.post.runout_origin;
+            m["front_at_thickness_m"][key] = x0 + (lastk + 0.5 + frac) * b - c.post.runout_origin;
         }
     }
     m["max_displacement_m"] = umax;

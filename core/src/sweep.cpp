@@ -498,6 +498,7 @@ struct Row {
     double steps = NAN, particles = NAN, soil_area = NAN;
     double max_disp = NAN, influence = NAN, runout = NAN, toe_runout = NAN;
     std::map<double, double> volumes;  ///< threshold -> m^3
+    std::map<double, double> fronts;   ///< deposit thickness -> front_at_thickness_m
     double fs = NAN, k_y = NAN, height = NAN;
     double run_fs = NAN, run_k_y = NAN, newmark = NAN, slip_iou = NAN, slip_bishop_iou = NAN;
     bool resumed = false;
@@ -660,7 +661,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     bishop_thread.wait();
 
     // Collect the results.
-    std::set<double> thresholds;
+    std::set<double> thresholds, thicknesses;
     for (std::size_t i = 0; i < s.cases.size(); ++i) {
         Row& r = rows[i];
         const fs::path cdir = dir / "cases" / s.cases[i].name;
@@ -695,6 +696,12 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                 r.volumes[t] = val.number();
                 thresholds.insert(t);
             }
+        if (const Json* v = sum->at("metrics.front_at_thickness_m"); v && v->members())
+            for (const auto& [k, val] : *v->members()) {
+                const double t = std::strtod(k.c_str(), nullptr);
+                r.fronts[t] = val.number();
+                thicknesses.insert(t);
+            }
         // Limit equilibrium from the run itself where it reports one (it sees the same slope).
         // What the run itself reports, where it does (limit equilibrium, Newmark, slip surface).
         r.run_fs = sum->number_at("metrics.limit_equilibrium.fs_static");
@@ -712,6 +719,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         os << ",status,exit_code,wall_s,steps,particles,sim_time_s,max_displacement_m,influence_"
               "range_m,runout_m,toe_runout_m";
         for (double t : thresholds) os << ",sliding_volume_m3_" << threshold_text(t);
+        for (double t : thicknesses) os << ",front_at_thickness_m_" << threshold_text(t);
         os << ",soil_volume_m3,slope_height_m,max_displacement_over_height,bishop_fs,bishop_k_y,"
               "run_fs_static,run_"
               "k_y,"
@@ -727,6 +735,10 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             for (double t : thresholds) {
                 auto it = r.volumes.find(t);
                 os << "," << (it == r.volumes.end() ? "" : csv_number(it->second));
+            }
+            for (double t : thicknesses) {
+                auto it = r.fronts.find(t);
+                os << "," << (it == r.fronts.end() ? "" : csv_number(it->second));
             }
             os << "," << csv_number(r.soil_area) << "," << csv_number(r.height) << ","
                << csv_number(r.max_disp / r.height) << "," << csv_number(r.fs) << ","

@@ -144,6 +144,7 @@ TEST_CASE(
               "[study]\nbase = \"" + (test::source_dir() / "tests/data/tiny.toml").string() +
                   "\"\n[study.set]\n\"stages[0].damping\" = 0.0\n"
                   "\"bodies.block.velocity\" = [0.0, 5.0]\n"
+                  "\"post.front_thickness\" = [0.25]\n\"post.front_bin\" = 0.2\n"
                   "[[axes]]\nname = \"top\"\nkey = \"domain.max\"\n"
                   "values = [[1.5, 2.0], [1.5, 0.47]]\nlabels = [\"roomy\", \"tight\"]\n");
     const Result r =
@@ -156,6 +157,8 @@ TEST_CASE(
     CHECK(t[0].at("status") == "ok");
     CHECK(t[1].at("status") == "unstable");
     CHECK(t[1].at("exit_code") == "3");
+    // the block (x in [0, 1] m, 0.5 m thick) thins below 0.25 m at its edge, x = 1 m
+    CHECK(std::stod(t[0].at("front_at_thickness_m_0.25")) == doctest::Approx(1.0).epsilon(0.02));
     CHECK(fs::exists(dir / "out/report.md"));
 }
 

@@ -118,7 +118,7 @@ TEST_CASE("random jitter of 1 % dx: no blow-up, the same collapse run-out within
 // to the mu(I) continuum's 2.2 a (Lagree, Staron & Popinet 2011: 0.42 m) and short of the true-2D
 // rod law extrapolated below its range (Nguyen, Bui & Fukagawa 2015, 3.25 a^0.96: 0.53 m). As the
 // case reports them ([post] front_thickness, interpolated between 2 cm bin centres), dx = 5 /
-// 2.5 mm: 0.452 / 0.426 m at 5 mm thickness, 0.367 / 0.381 m at 10 mm, 0.312 / 0.311 m at 20 mm,
+// 2.5 mm: 0.450 / 0.436 m at 5 mm thickness, 0.370 / 0.380 m at 10 mm, 0.315 / 0.314 m at 20 mm,
 // while runout_m goes 0.387 / 0.451 m.
 // The tolerances are VERIFICATION.md B.8's: run-out +-10 % (of the 0.32-0.38 m band: 0.288-0.418 m),
 // height +-5 %, failure line +-3 deg.
@@ -214,8 +214,8 @@ TEST_CASE("column collapse a = 2: an over-frictional material (phi = 60 deg) fal
 // dx = 5 / 2.5 mm): fronts at 5 mm thickness 0.64 / 0.62 m ((L - L0)/L0 = 5.4 / 5.2), 10 mm
 // 0.54 / 0.52 m (4.4 / 4.2), 20 mm 0.36 / 0.36 m (2.6): the profile has converged, its far end
 // lies between the mu(I) continuum and the rod law, above the band. The case now reports these
-// fronts itself ([post] front_thickness, interpolated between 2 cm bin centres): 5.3 / 5.0 at
-// 5 mm thickness, 4.3 / 3.9 at 10 mm, 2.4 / 2.5 at 20 mm (dx = 5 / 2.5 mm).
+// fronts itself ([post] front_thickness, interpolated between 2 cm bin centres): 5.4 / 5.1 at
+// 5 mm thickness, 4.3 / 4.0 at 10 mm, 2.4 / 2.5 at 20 mm (dx = 5 / 2.5 mm).
 TEST_CASE("column collapse a = 2: normalised run-out in [2.40, 3.60], final height / L0 in [0.8, 1.7]" *
           doctest::may_fail()) {
     const auto r = test::run_case("configs/validation/column_collapse_a2.toml", {{"discretisation.spacing", "0.005"}},
