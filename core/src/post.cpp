@@ -69,10 +69,17 @@ Json run_metrics(const Case& c, const PostParticles& p) {
     double xmin = INFINITY;
     for (std::size_t i = 0; i < p.size(); ++i)
         if (p.kind[i] == Kind::soil) xmin = std::min(xmin, p.pos[0][i]);
+    // A run of occupied columns with one-column gaps spans at most 2 n_soil columns: particles
+    // beyond that cannot belong to it, and a far-flung one must not size the table.
+    std::size_t n_soil = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) n_soil += p.kind[i] == Kind::soil;
+    const double max_bins = 2.0 * static_cast<double>(n_soil) + 2.0;
     std::vector<int> occupied;
     for (std::size_t i = 0; i < p.size(); ++i) {
         if (p.kind[i] != Kind::soil) continue;
-        const auto col = static_cast<std::size_t>((p.pos[0][i] - xmin) / c.dx);
+        const double q = (p.pos[0][i] - xmin) / c.dx;
+        if (!(q < max_bins)) continue;
+        const auto col = static_cast<std::size_t>(q);
         if (col >= occupied.size()) occupied.resize(col + 1, 0);
         ++occupied[col];
     }
@@ -89,14 +96,16 @@ Json run_metrics(const Case& c, const PostParticles& p) {
         xfront + 0.5 * c.dx - c.post.runout_origin;  // front of the foremost particle's cell
     if (!c.post.front_thickness.empty()) {
         // Deposit thickness h(x) = soil area per unit length in bins of width b from the left
-        // edge of the soil's leftmost cell (x_min - dx/2). For each thickness t, the front is where h falls below t
-        // at the end of the contiguous run of bins (one thinner bin allowed, as for
-        // runout_m), linearly interpolated between bin centres.
+        // edge of the soil's leftmost cell (x_min - dx/2). For each thickness t, the front is
+        // where h falls below t at the end of the contiguous run of bins (one thinner bin
+        // allowed, as for runout_m), linearly interpolated between bin centres.
         const double b = c.post.front_bin > 0 ? c.post.front_bin : 4.0 * c.dx, x0 = xmin - 0.5 * c.dx;
         std::vector<double> h;
         for (std::size_t i = 0; i < p.size(); ++i) {
             if (p.kind[i] != Kind::soil) continue;
-            const auto k = static_cast<std::size_t>((p.pos[0][i] - x0) / b);
+            const double q = (p.pos[0][i] - x0) / b;
+            if (!(q < max_bins)) continue;  // beyond any contiguous run, as above
+            const auto k = static_cast<std::size_t>(q);
             if (k >= h.size()) h.resize(k + 1, 0.0);
             h[k] += c.dx * c.dx / b;  // 2D: each particle stands for dx^2 of soil
         }

@@ -300,3 +300,27 @@ TEST_CASE("front_at_thickness_m: the deposit front where a known profile thins b
     }
     CHECK(m.find("runout_m")->number() == doctest::Approx(0.97).epsilon(0.01));
 }
+
+TEST_CASE("run_metrics: a particle flung 10^9 m away neither extends the fronts nor sizes their tables") {
+    Case c;
+    c.dx = 0.1;
+    c.post.front_thickness = {0.1};
+    PostParticles p;
+    auto add = [&p](double x, double y) {
+        p.kind.push_back(Kind::soil);
+        p.group.push_back("soil");
+        p.material.push_back(0);
+        for (int d = 0; d < 2; ++d) {
+            p.pos0[d].push_back(d ? y : x), p.pos[d].push_back(d ? y : x);
+            p.u[d].push_back(0.0), p.vel[d].push_back(0.0);
+        }
+        p.mass.push_back(1), p.density.push_back(1), p.eps_p.push_back(0.0);
+        for (auto& s : p.stress) s.push_back(0.0);
+    };
+    for (int i = 0; i < 10; ++i)
+        for (int j = 0; j < 3; ++j) add((i + 0.5) * 0.1, (j + 0.5) * 0.1);  // 1 m x 0.3 m
+    add(1e9, 0.05);
+    const Json m = run_metrics(c, p);
+    CHECK(m.find("runout_m")->number() <= 1.0 + c.dx);  // the block's edge (see runout_m's definition)
+    CHECK(m.find("front_at_thickness_m")->find("0.1")->number() == doctest::Approx(1.0).epsilon(0.1));
+}
