@@ -99,7 +99,8 @@ Json run_metrics(const Case& c, const PostParticles& p) {
         // edge of the soil's leftmost cell (x_min - dx/2). For each thickness t, the front is
         // where h falls below t at the end of the contiguous run of bins (one thinner bin
         // allowed, as for runout_m), linearly interpolated between bin centres.
-        const double b = c.post.front_bin > 0 ? c.post.front_bin : 4.0 * c.dx, x0 = xmin - 0.5 * c.dx;
+        const double b = c.post.front_bin > 0 ? c.post.front_bin : 4.0 * c.dx,
+                     x0 = xmin - 0.5 * c.dx;
         std::vector<double> h;
         for (std::size_t i = 0; i < p.size(); ++i) {
             if (p.kind[i] != Kind::soil) continue;
@@ -335,6 +336,33 @@ VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSerie
     return r;
 }
 
+double timoshenko_cantilever_period(double E, double G, double kappa, double rho, double H,
+                                    double L) {
+    // Per unit width: A = H, I = H^3 / 12. With b^2 = rho A omega^2 L^4 / (E I), r^2 = I / (A L^2)
+    // (rotary inertia) and s^2 = E I / (kappa A G L^2) (shear), the clamped-free frequency
+    // equation (Huang 1961, below the second spectrum, b r s < 1) reads
+    // 2 + (b^2 (r^2 - s^2)^2 + 2) cosh(b a) cos(b c) - b (r^2 + s^2) / sqrt(1 - b^2 r^2 s^2)
+    //   sinh(b a) sin(b c) = 0, a, c = sqrt((-+(r^2 + s^2) + sqrt((r^2 - s^2)^2 + 4 / b^2)) / 2).
+    // Its first root lies below Euler-Bernoulli's b = 1.8751^2; bisection from half of that.
+    const double A = H, I = H * H * H / 12, r2 = I / (A * L * L),
+                 s2 = E * I / (kappa * A * G * L * L);
+    auto f = [&](double b) {
+        const double d = std::sqrt((r2 - s2) * (r2 - s2) + 4 / (b * b));
+        const double a = std::sqrt(0.5 * (d - (r2 + s2))), cc = std::sqrt(0.5 * (d + (r2 + s2)));
+        return 2 + (b * b * (r2 - s2) * (r2 - s2) + 2) * std::cosh(b * a) * std::cos(b * cc) -
+               b * (r2 + s2) / std::sqrt(1 - b * b * r2 * s2) * std::sinh(b * a) * std::sin(b * cc);
+    };
+    const double b_eb = 1.875104068711961 * 1.875104068711961;
+    double lo = 0.5 * b_eb, hi = b_eb;
+    if (!(hi * hi * r2 * s2 < 1) || !(f(lo) * f(hi) <= 0)) return NAN;
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (f(lo) * f(mid) <= 0 ? hi : lo) = mid;
+    }
+    const double b = 0.5 * (lo + hi);
+    return 2 * std::numbers::pi / (b * std::sqrt(E * I / (rho * A * std::pow(L, 4))));
+}
+
 VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorSeries>& mons) {
     VerificationResult r;
     r.kind = "cantilever_period";
@@ -363,6 +391,12 @@ VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorS
     record(r, "period_s", period);
     record(r, "reference_s", ref);
     record(r, "relative_error", err);
+    // Shown beside it: the Timoshenko beam (shear, kappa = 5/6, and rotary inertia), which a
+    // plate of H/L = 0.1 follows about 1 % more slowly. The tolerance stays on Euler-Bernoulli.
+    const double timo = timoshenko_cantilever_period(E / (1 - nu * nu), el.shear, 5.0 / 6.0, rho, H,
+                                                     c.initial.cantilever_length);
+    record(r, "timoshenko_s", timo);
+    record(r, "timoshenko_relative_error", std::abs(period - timo) / timo);
     r.numbers["crossings"] = static_cast<double>(crossings.size());
     r.values["passed"] = r.passed;
     std::ostringstream l;
@@ -372,6 +406,11 @@ VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorS
       << " m, L = " << c.initial.cantilever_length << " m), error " << 100 * err << " % (tolerance "
       << 100 * c.verification.tolerance << " %) " << (r.passed ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
+    std::ostringstream lt;
+    lt.precision(4);
+    lt << "cantilever: against Timoshenko (kappa = 5/6, rotary inertia) " << timo << " s, error "
+       << 100 * std::abs(period - timo) / timo << " % (shown, not the tolerance)";
+    r.lines.push_back(lt.str());
     return r;
 }
 
@@ -1247,8 +1286,9 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
             char key[32];
             std::snprintf(key, sizeof key, "%g", t);
             const Json* v = fr->find(key);
-            os << "| front_at_thickness_m at " << key << " m (deposit front where it thins below that) | "
-               << fmt(v ? v->number() : NAN) << " |\n";
+            os << "| front_at_thickness_m at " << key
+               << " m (deposit front where it thins below that) | " << fmt(v ? v->number() : NAN)
+               << " |\n";
         }
     os << "| final_height_m | " << fmt(metric(m, "final_height_m")) << " |\n";
     for (double thr : c.post.thresholds) {

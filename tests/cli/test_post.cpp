@@ -260,7 +260,8 @@ TEST_CASE("slip surfaces without eps_p: the shear strain is fitted from the disp
     for (double g : r.shear_strain) CHECK(g == doctest::Approx(want).epsilon(1e-9));
 }
 
-TEST_CASE("front_at_thickness_m: the deposit front where a known profile thins below each thickness") {
+TEST_CASE(
+    "front_at_thickness_m: the deposit front where a known profile thins below each thickness") {
     // A wedge deposit on x in [0, 1] m at dx = 0.01: columns of round(h / dx) particles for
     // h(x) = 0.5 (1 - x), so the front at thickness t is x = 1 - 2 t. Bin averages and the
     // interpolation between bin centres are exact for a linear profile; the columns' rounding
@@ -301,7 +302,8 @@ TEST_CASE("front_at_thickness_m: the deposit front where a known profile thins b
     CHECK(m.find("runout_m")->number() == doctest::Approx(0.97).epsilon(0.01));
 }
 
-TEST_CASE("run_metrics: a particle flung 10^9 m away neither extends the fronts nor sizes their tables") {
+TEST_CASE(
+    "run_metrics: a particle flung 10^9 m away neither extends the fronts nor sizes their tables") {
     Case c;
     c.dx = 0.1;
     c.post.front_thickness = {0.1};
@@ -321,6 +323,78 @@ TEST_CASE("run_metrics: a particle flung 10^9 m away neither extends the fronts 
         for (int j = 0; j < 3; ++j) add((i + 0.5) * 0.1, (j + 0.5) * 0.1);  // 1 m x 0.3 m
     add(1e9, 0.05);
     const Json m = run_metrics(c, p);
-    CHECK(m.find("runout_m")->number() <= 1.0 + c.dx);  // the block's edge (see runout_m's definition)
-    CHECK(m.find("front_at_thickness_m")->find("0.1")->number() == doctest::Approx(1.0).epsilon(0.1));
+    CHECK(m.find("runout_m")->number() <=
+          1.0 + c.dx);  // the block's edge (see runout_m's definition)
+    CHECK(m.find("front_at_thickness_m")->find("0.1")->number() ==
+          doctest::Approx(1.0).epsilon(0.1));
+}
+
+namespace {
+// Clamped-free Timoshenko beam by shooting, independent of the frequency equation: W'' = Psi' -
+// rho omega^2 W / (kappa G), Psi'' = -(kappa G A (W' - Psi) + rho I omega^2 Psi) / (E I), W = Psi
+// = 0 at x = 0; the two fundamental solutions must leave E I Psi' = kappa G A (W' - Psi) = 0 at
+// x = L: the first root in omega of that 2 x 2 determinant (RK4, 4000 steps).
+double timoshenko_by_shooting(double E, double G, double kappa, double rho, double H, double L) {
+    const double A = H, I = H * H * H / 12;
+    auto det = [&](double w) {
+        double end[2][4];
+        for (int s = 0; s < 2; ++s) {
+            double y[4] = {0.0, s == 0 ? 1.0 : 0.0, 0.0, s == 1 ? 1.0 : 0.0};  // W, W', Psi, Psi'
+            auto rhs = [&](const double* q, double* d) {
+                d[0] = q[1];
+                d[1] = q[3] - rho * w * w * q[0] / (kappa * G);
+                d[2] = q[3];
+                d[3] = -(kappa * G * A * (q[1] - q[2]) + rho * I * w * w * q[2]) / (E * I);
+            };
+            const int n = 4000;
+            const double h = L / n;
+            for (int k = 0; k < n; ++k) {
+                double k1[4], k2[4], k3[4], k4[4], t[4];
+                rhs(y, k1);
+                for (int j = 0; j < 4; ++j) t[j] = y[j] + 0.5 * h * k1[j];
+                rhs(t, k2);
+                for (int j = 0; j < 4; ++j) t[j] = y[j] + 0.5 * h * k2[j];
+                rhs(t, k3);
+                for (int j = 0; j < 4; ++j) t[j] = y[j] + h * k3[j];
+                rhs(t, k4);
+                for (int j = 0; j < 4; ++j) y[j] += h / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+            }
+            for (int j = 0; j < 4; ++j) end[s][j] = y[j];
+        }
+        return end[0][3] * (end[1][1] - end[1][2]) - end[1][3] * (end[0][1] - end[0][2]);
+    };
+    const double w_eb =
+        1.875104068711961 * 1.875104068711961 * std::sqrt(E * I / (rho * A * std::pow(L, 4)));
+    double lo = 0.5 * w_eb, hi = 1.001 * w_eb;
+    REQUIRE(det(lo) * det(hi) <= 0);
+    for (int it = 0; it < 100; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (det(lo) * det(mid) <= 0 ? hi : lo) = mid;
+    }
+    return 2 * M_PI / (0.5 * (lo + hi));
+}
+}  // namespace
+
+TEST_CASE(
+    "Timoshenko cantilever period: the frequency equation against shooting, and the slender "
+    "limit") {
+    // The oscillating plate of configs/verification/oscillating_plate.toml, plane strain
+    const double E = 2e6, nu = 0.3975, rho = 1000, Ep = E / (1 - nu * nu), G = E / (2 * (1 + nu));
+    const double H = 0.02, L = 0.2;
+    const double t_eq = timoshenko_cantilever_period(Ep, G, 5.0 / 6.0, rho, H, L);
+    const double t_shoot = timoshenko_by_shooting(Ep, G, 5.0 / 6.0, rho, H, L);
+    const double t_eb = 2 * M_PI /
+                        (1.875104068711961 * 1.875104068711961 *
+                         std::sqrt(Ep * H * H / (12 * rho * L * L * L * L)));
+    MESSAGE("plate: Timoshenko " << t_eq << " s (shooting " << t_shoot << " s), Euler-Bernoulli "
+                                 << t_eb << " s");
+    CHECK(t_eq == doctest::Approx(t_shoot).epsilon(1e-6));
+    CHECK(t_eq > t_eb);
+    CHECK(t_eq < 1.02 * t_eb);
+    // a slender beam (H/L = 1e-3) is Euler-Bernoulli's
+    const double slender = timoshenko_cantilever_period(Ep, G, 5.0 / 6.0, rho, 2e-4, L);
+    const double slender_eb =
+        2 * M_PI /
+        (1.875104068711961 * 1.875104068711961 * std::sqrt(Ep * 4e-8 / (12 * rho * L * L * L * L)));
+    CHECK(slender == doctest::Approx(slender_eb).epsilon(1e-5));
 }

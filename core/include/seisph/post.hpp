@@ -120,8 +120,13 @@ Json run_metrics(const Case& c, const PostParticles& p);
 VerificationResult verify_geostatic(const Engine& e);
 /// P-wave: speed from the arrival (peak) times at two monitors against sqrt(M / rho).
 VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSeries>& monitors);
-/// Clamped plate: period of the tip's vertical velocity against Euler-Bernoulli.
+/// Clamped plate: period of the tip's vertical velocity against Euler-Bernoulli (and, shown,
+/// Timoshenko).
 VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorSeries>& monitors);
+/// First-mode period (s) of a clamped-free Timoshenko beam of unit width, thickness H, length L
+/// (bending modulus E, shear modulus G, shear coefficient kappa, density rho); NaN beyond the
+/// frequency equation's range (b r s >= 1).
+double timoshenko_cantilever_period(double E, double G, double kappa, double rho, double H, double L);
 /// Shear column: steady surface/base amplitude against 1/|cos(omega H/Vs)|; `base` is the
 /// recorded input motion.
 VerificationResult verify_harmonic_amplification(const Engine& e,
