@@ -260,6 +260,21 @@ TEST_CASE("slip surfaces without eps_p: the shear strain is fitted from the disp
     for (double g : r.shear_strain) CHECK(g == doctest::Approx(want).epsilon(1e-9));
 }
 
+namespace {
+// A soil particle at rest at (x, y) that has not moved.
+void add_resting_soil(PostParticles& p, double x, double y) {
+    p.kind.push_back(Kind::soil);
+    p.group.push_back("soil");
+    p.material.push_back(0);
+    for (int d = 0; d < 2; ++d) {
+        p.pos0[d].push_back(d ? y : x), p.pos[d].push_back(d ? y : x);
+        p.u[d].push_back(0.0), p.vel[d].push_back(0.0);
+    }
+    p.mass.push_back(1), p.density.push_back(1), p.eps_p.push_back(0.0);
+    for (auto& s : p.stress) s.push_back(0.0);
+}
+}  // namespace
+
 TEST_CASE(
     "front_at_thickness_m: the deposit front where a known profile thins below each thickness") {
     // A wedge deposit on x in [0, 1] m at dx = 0.01: columns of round(h / dx) particles for
@@ -272,17 +287,7 @@ TEST_CASE(
     c.post.front_thickness = {0.02, 0.05, 0.1};
     c.post.front_bin = 0.04;
     PostParticles p;
-    auto add = [&p](double x, double y) {
-        p.kind.push_back(Kind::soil);
-        p.group.push_back("soil");
-        p.material.push_back(0);
-        for (int d = 0; d < 2; ++d) {
-            p.pos0[d].push_back(d ? y : x), p.pos[d].push_back(d ? y : x);
-            p.u[d].push_back(0.0), p.vel[d].push_back(0.0);
-        }
-        p.mass.push_back(1), p.density.push_back(1), p.eps_p.push_back(0.0);
-        for (auto& s : p.stress) s.push_back(0.0);
-    };
+    auto add = [&p](double x, double y) { add_resting_soil(p, x, y); };
     for (int i = 0; i < 100; ++i) {
         const double x = (i + 0.5) * 0.01;
         const long n = std::lround(50.0 * (1.0 - x));  // h / dx
@@ -308,17 +313,7 @@ TEST_CASE(
     c.dx = 0.1;
     c.post.front_thickness = {0.1};
     PostParticles p;
-    auto add = [&p](double x, double y) {
-        p.kind.push_back(Kind::soil);
-        p.group.push_back("soil");
-        p.material.push_back(0);
-        for (int d = 0; d < 2; ++d) {
-            p.pos0[d].push_back(d ? y : x), p.pos[d].push_back(d ? y : x);
-            p.u[d].push_back(0.0), p.vel[d].push_back(0.0);
-        }
-        p.mass.push_back(1), p.density.push_back(1), p.eps_p.push_back(0.0);
-        for (auto& s : p.stress) s.push_back(0.0);
-    };
+    auto add = [&p](double x, double y) { add_resting_soil(p, x, y); };
     for (int i = 0; i < 10; ++i)
         for (int j = 0; j < 3; ++j) add((i + 0.5) * 0.1, (j + 0.5) * 0.1);  // 1 m x 0.3 m
     add(1e9, 0.05);
