@@ -22,6 +22,15 @@ namespace seisph {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+// Inverse of a 2 x 2 matrix into inv; false (inv untouched) when |det| <= 1e-3, the threshold
+// below which a kernel-gradient correction matrix C counts as singular (an isolated particle).
+bool invert_correction_2x2(const double C[2][2], double inv[2][2]) {
+    const double det = C[0][0] * C[1][1] - C[0][1] * C[1][0];
+    if (!(std::abs(det) > 1e-3)) return false;
+    inv[0][0] = C[1][1] / det, inv[0][1] = -C[0][1] / det;
+    inv[1][0] = -C[1][0] / det, inv[1][1] = C[0][0] / det;
+    return true;
+}
 struct ScopedTimer {
     double& acc;
     Clock::time_point t0 = Clock::now();
@@ -197,7 +206,7 @@ void Engine::generate_particles() {
     if (case_.initial.cantilever) {
         // First bending mode of a clamped-free beam (Gray, Monaghan & Swift 2001, eq. 36).
         const auto& in = case_.initial;
-        const double kL = 1.875104068711961, k = kL / in.cantilever_length;
+        const double kL = kCantileverFirstModeKL, k = kL / in.cantilever_length;
         const double M = std::sin(kL) + std::sinh(kL), N = std::cos(kL) + std::cosh(kL);
         const double Q = 2.0 * (std::cos(kL) * std::sinh(kL) - std::sin(kL) * std::cosh(kL));
         for (std::size_t i = 0; i < ps_.size(); ++i) {
@@ -503,13 +512,9 @@ void Engine::correction_matrices() {
             C[0][0] += w * dx0 * dx0, C[0][1] += w * dx0 * dx1, C[1][1] += w * dx1 * dx1;
         }
         C[1][0] = C[0][1];
-        const double det = C[0][0] * C[1][1] - C[0][1] * C[1][0];
-        if (std::abs(det) > 1e-3) {
-            B[0][i] = C[1][1] / det, B[1][i] = -C[0][1] / det, B[2][i] = -C[1][0] / det,
-            B[3][i] = C[0][0] / det;
-        } else {
-            B[0][i] = 1.0, B[1][i] = 0.0, B[2][i] = 0.0, B[3][i] = 1.0;
-        }
+        double inv[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
+        invert_correction_2x2(C, inv);  // the identity where C is singular
+        B[0][i] = inv[0][0], B[1][i] = inv[0][1], B[2][i] = inv[1][0], B[3][i] = inv[1][1];
     }
 }
 
@@ -707,19 +712,18 @@ void Engine::rates() {
             // with C = sum_j V_j (x_j - x_i) (x) grad W, so that a linear velocity field gives its
             // exact gradient, also where the support is cut by a free surface or a wall.
             static_assert(kDim == 2, "the 2x2 inverse is written for 2D");
-            const double det = sum_c ? Ci[0][0] * Ci[1][1] - Ci[0][1] * Ci[1][0] : 1.0;
-            if (std::abs(det) > 1e-3) {  // C ~ I in the bulk; a near-singular C keeps L~
-                double inv[2][2];
-                if (sum_c) {
-                    inv[0][0] = Ci[1][1] / det, inv[0][1] = -Ci[0][1] / det;
-                    inv[1][0] = -Ci[1][0] / det, inv[1][1] = Ci[0][0] / det;
-                } else {
-                    inv[0][0] = Bs[0][i], inv[0][1] = Bs[1][i], inv[1][0] = Bs[2][i],
-                    inv[1][1] = Bs[3][i];
-                }
+            double inv[2][2];
+            bool use = true;  // C ~ I in the bulk; a near-singular C keeps L~
+            if (sum_c)
+                use = invert_correction_2x2(Ci, inv);
+            else  // momentum_correction: C^-1 stored by correction_matrices()
+                inv[0][0] = Bs[0][i], inv[0][1] = Bs[1][i], inv[1][0] = Bs[2][i],
+                inv[1][1] = Bs[3][i];
+            if (use) {
                 double Lc[2][2];
                 for (int p = 0; p < 2; ++p)
-                    for (int q = 0; q < 2; ++q) Lc[p][q] = Li[p][0] * inv[0][q] + Li[p][1] * inv[1][q];
+                    for (int q = 0; q < 2; ++q)
+                        Lc[p][q] = Li[p][0] * inv[0][q] + Li[p][1] * inv[1][q];
                 for (int p = 0; p < 2; ++p)
                     for (int q = 0; q < 2; ++q) Li[p][q] = Lc[p][q];
             }

@@ -36,6 +36,13 @@ const MonitorSeries* find_monitor(const std::vector<MonitorSeries>& mons, const 
     return nullptr;
 }
 
+// The key of a threshold or thickness in summary.json ("0.1", "0.005").
+std::string value_key(double v) {
+    char key[32];
+    std::snprintf(key, sizeof key, "%g", v);
+    return key;
+}
+
 // A figure both for programs (numbers) and for summary.json (values).
 void record(VerificationResult& r, const std::string& key, double v) {
     r.numbers[key] = v;
@@ -118,8 +125,7 @@ Json run_metrics(const Case& c, const PostParticles& p) {
                 else if (lastk == h.size() || k > lastk + 1)
                     break;
             }
-            char key[32];
-            std::snprintf(key, sizeof key, "%g", t);
+            const std::string key = value_key(t);
             if (lastk == h.size()) {
                 m["front_at_thickness_m"][key] = Json();
                 continue;
@@ -144,8 +150,7 @@ Json run_metrics(const Case& c, const PostParticles& p) {
             for (int d = 0; d < kDim; ++d) u2 += std::pow(p.u[d][i], 2);
             n += u2 > thr * thr;
         }
-        char key[32];
-        std::snprintf(key, sizeof key, "%g", thr);
+        const std::string key = value_key(thr);
         m["sliding_volume_m3"][key] = static_cast<double>(n) * std::pow(c.dx, kDim);
     }
     if (c.post.failure_angle) {
@@ -352,7 +357,7 @@ double timoshenko_cantilever_period(double E, double G, double kappa, double rho
         return 2 + (b * b * (r2 - s2) * (r2 - s2) + 2) * std::cosh(b * a) * std::cos(b * cc) -
                b * (r2 + s2) / std::sqrt(1 - b * b * r2 * s2) * std::sinh(b * a) * std::sin(b * cc);
     };
-    const double b_eb = 1.875104068711961 * 1.875104068711961;
+    const double b_eb = kCantileverFirstModeKL * kCantileverFirstModeKL;
     double lo = 0.5 * b_eb, hi = b_eb;
     if (!(hi * hi * r2 * s2 < 1) || !(f(lo) * f(hi) <= 0)) return NAN;
     for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
@@ -383,7 +388,7 @@ VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorS
     const ElasticModuli el = e.elastic(mat);
     const double nu = el.poisson(), E = 2 * el.shear * (1 + nu), rho = c.materials[mat].density;
     const BodyInfo& b = e.bodies().front();
-    const double H = b.hi[1] - b.lo[1], k = 1.875104068711961 / c.initial.cantilever_length;
+    const double H = b.hi[1] - b.lo[1], k = kCantileverFirstModeKL / c.initial.cantilever_length;
     const double omega = std::sqrt(E * H * H * std::pow(k, 4) / (12 * rho * (1 - nu * nu)));
     const double ref = 2 * std::numbers::pi / omega;
     const double err = std::abs(period - ref) / ref;
@@ -1283,8 +1288,7 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
     if (m.find("toe_runout_m")) os << "| toe_runout_m (deposit front beyond the toe) | " << fmt(metric(m, "toe_runout_m")) << " |\n";
     if (const Json* fr = m.find("front_at_thickness_m"))
         for (double t : c.post.front_thickness) {
-            char key[32];
-            std::snprintf(key, sizeof key, "%g", t);
+            const std::string key = value_key(t);
             const Json* v = fr->find(key);
             os << "| front_at_thickness_m at " << key
                << " m (deposit front where it thins below that) | " << fmt(v ? v->number() : NAN)
@@ -1292,8 +1296,7 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
         }
     os << "| final_height_m | " << fmt(metric(m, "final_height_m")) << " |\n";
     for (double thr : c.post.thresholds) {
-        char key[32];
-        std::snprintf(key, sizeof key, "%g", thr);
+        const std::string key = value_key(thr);
         const Json* sv = m.find("sliding_volume_m3");
         const Json* v = sv ? sv->find(key) : nullptr;
         os << "| sliding_volume_m3 at " << key << " m | " << fmt(v ? v->number() : NAN) << " |\n";

@@ -63,6 +63,9 @@ struct OutputCase {
     double checkpoint_wall_s = 0;    ///< wall-clock s between checkpoints; 0 = off
 };
 
+/// k L of the first bending mode of a clamped-free beam (the root of 1 + cos kL cosh kL = 0).
+inline constexpr double kCantileverFirstModeKL = 1.875104068711961;
+
 struct InitialCase {
     std::string stress = "zero";  ///< "zero" | "k0"
     std::optional<double> k0;     ///< default nu/(1-nu) of the material
