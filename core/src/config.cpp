@@ -444,6 +444,10 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
                                    .range(0, 1));
         st.as_n = r.real(real_param("artificial_stress_n", "-", 0.0, "exponent n of f = W(r)/W(dx); 0 = W(0)/W(dx)")
                              .range(0, 10));
+        st.as_form = r.string(string_param("artificial_stress_form", "gray", {"gray", "consistent"},
+                                           "gray: f^n (R_i + R_j) (Gray et al. 2001), which also softens a smoothly "
+                                           "stressed body in tension by epsilon kappa; consistent: (f^n - kappa) "
+                                           "(R_i + R_j), no force from a linear stress field"));
         st.regularisation = r.string(string_param("stress_regularisation", "auto", {"auto", "mls", "shepard", "off"},
                                                   "stress filter every regularisation_every steps (auto: MLS when a "
                                                   "model declares plastic flow)"));

@@ -150,6 +150,10 @@ void Engine::setup_stabilisation() {
             const double fw = K.W(std::min(k * as_dr_, K.support())) / w_dx_;
             as_table_[k] = fw > 0 ? std::exp(as_n_ * std::log(fw)) : 0.0;
         }
+        if (st.as_form == "consistent") {
+            as_kappa_ = artificial_stress_kappa(K, case_.dx, as_n_);
+            for (double& t : as_table_) t -= as_kappa_;
+        }
     }
     if (st.xsph > 0) f_xsph_ = ps_.add_field("xsph_velocity", kDim);
     if (case_.momentum_correction) f_kc_ = ps_.add_field(field::kernel_correction, kDim * kDim);
@@ -1420,7 +1424,11 @@ std::string Engine::plan() const {
         os << "  output gathered only when due\n";
     }
     os << "stabilisation: artificial stress " << (art_stress_ ? "on" : "off");
-    if (art_stress_) os << " (epsilon " << case_.stabilisation.as_epsilon << ", n " << as_n_ << ")";
+    if (art_stress_) {
+        os << " (epsilon " << case_.stabilisation.as_epsilon << ", n " << as_n_;
+        if (case_.stabilisation.as_form == "consistent") os << ", consistent: f^n - " << as_kappa_;
+        os << ")";
+    }
     os << "; stress regularisation " << (regularise_ ? std::string(case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS") + " every " + std::to_string(case_.stabilisation.regularisation_every) + " steps" : std::string("off"));
     os << "; XSPH " << (f_xsph_ >= 0 ? "epsilon " + std::to_string(case_.stabilisation.xsph) : std::string("off"));
     os << "; eq. 11 boundary velocity " << (f_beta_ >= 0 ? "on" : "off (no fixity particles)") << "\n";

@@ -8,6 +8,7 @@
 
 #include "run_case.hpp"
 #include "seisph/case.hpp"
+#include "seisph/kernel.hpp"
 #include "seisph/registry.hpp"
 
 using namespace seisph;
@@ -70,10 +71,10 @@ namespace {
 // viscosity and no gravity: the step leaves a prescribed velocity field as it was (to ~1e-7),
 // and velgrad then holds the operator's gradient of it.
 std::unique_ptr<Engine> probe_block(Registry& reg, const std::string& discretisation,
-                                    const char* max) {
+                                    const char* max, const char* jitter = "0.1") {
     const std::string text =
         "[case]\nname = \"probe\"\n"
-        "[discretisation]\nspacing = 0.005\njitter = 0.1\nh_factor = 1.3\n" +
+        "[discretisation]\nspacing = 0.005\njitter = " + std::string(jitter) + "\nh_factor = 1.3\n" +
         discretisation +
         "[physics]\ngravity = [0.0, 0.0]\nartificial_viscosity = { alpha = 0.0 }\n[time]\ndt = "
         "1e-9\n"
@@ -193,4 +194,58 @@ TEST_CASE(
     CHECK(mismatch("momentum_correction = true\n") < 1e-6);
     CHECK(mismatch("gradient_correction = false\n") < 1e-6);
     CHECK(mismatch("gradient_correction = true\n") > 1e-3);
+}
+
+// Gray's artificial stress sum_j m_j f^n (R_i + R_j) grad W_ij, R = -eps sigma / rho^2 in
+// tension, is not only a pair repulsion: for a smooth stress field it is kappa times the SPH
+// divergence of R, kappa = sum x^2 F f^n / sum x^2 F over the lattice (0.41 for the cubic spline
+// at h = 1.3 dx, n = 4), so a tensile body is softened by eps kappa (12 %): the oscillating plate
+// ran 3 % long from this. A linear tension sigma_xx = s0 + g x on a regular block: in the bulk the
+// artificial force must be -eps kappa times the stress force with artificial_stress_form = "gray",
+// and nothing with "consistent" (f^n - kappa). kappa comes from artificial_stress_kappa(), which
+// the "gray" path does not use, so the first check tests it against the engine's own pair sums.
+TEST_CASE("artificial stress: Gray's form softens a linear tension by eps kappa, the consistent form not at all") {
+    Registry reg;
+    test::use_build_plugins(reg);
+    const double s0 = 1000.0, g = 5000.0, eps = 0.3, n = 4.0;  // Pa, Pa/m
+    // the x-accelerations of the bulk particles (more than a support away from every face)
+    auto bulk_ax = [&](const std::string& stabilisation) {
+        auto e = probe_block(reg, "[stabilisation]\n" + stabilisation, "[0.1, 0.05]", "0.0");
+        ParticleStore& ps = e->particles();
+        const FieldId fx = ps.find(field::pos), fs = ps.find(field::stress), fa = ps.find(field::acc);
+        std::vector<std::array<double, 2>> x0(ps.size());
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+            x0[i] = {ps.data(fx, 0)[i], ps.data(fx, 1)[i]};
+            ps.data(fs, 0)[i] = s0 + g * x0[i][0];
+        }
+        e->step();
+        std::vector<double> out;
+        for (std::size_t i = 0; i < ps.size(); ++i)
+            if (x0[i][0] > 0.015 && x0[i][0] < 0.085 && x0[i][1] > 0.015 && x0[i][1] < 0.035)
+                out.push_back(ps.data(fa, 0)[i]);
+        return out;
+    };
+    const std::string as = "artificial_stress = \"on\"\nartificial_stress_epsilon = 0.3\nartificial_stress_n = 4.0\n";
+    const auto plain = bulk_ax("artificial_stress = \"off\"\n");
+    const auto gray = bulk_ax(as + "artificial_stress_form = \"gray\"\n");
+    const auto consistent = bulk_ax(as + "artificial_stress_form = \"consistent\"\n");
+    const double kappa = artificial_stress_kappa(Kernel(KernelType::cubic_spline, 1.3 * 0.005), 0.005, n);
+    REQUIRE(plain.size() > 20);
+    REQUIRE(gray.size() == plain.size());
+    REQUIRE(consistent.size() == plain.size());
+    double worst_gray = 0, worst_consistent = 0, ratio = 0;
+    for (std::size_t k = 0; k < plain.size(); ++k) {
+        const double r_gray = (gray[k] - plain[k]) / plain[k], r_cons = (consistent[k] - plain[k]) / plain[k];
+        worst_gray = std::max(worst_gray, std::abs(r_gray + eps * kappa));
+        worst_consistent = std::max(worst_consistent, std::abs(r_cons));
+        ratio += r_gray / static_cast<double>(plain.size());
+    }
+    MESSAGE("stress force in the bulk " << plain.front() << " m/s^2 (g / rho = " << g / 1000.0 << "); kappa = " << kappa
+            << ": Gray's artificial force / stress force = " << ratio << " (-eps kappa = " << -eps * kappa
+            << ", worst deviation " << worst_gray << "), consistent form: worst " << worst_consistent);
+    CHECK(kappa > 0.3);
+    CHECK(kappa < 0.6);
+    // the engine interpolates f^n from a table (relative error below 1e-6)
+    CHECK(worst_gray < 1e-6);
+    CHECK(worst_consistent < 1e-6);
 }

@@ -245,8 +245,9 @@ double quarter_period(const test::CaseResult& r) {
 TEST_CASE("oscillating plate without artificial stress shows the tensile instability") {
     // The bending mode puts one face in tension; without the artificial stress the particles
     // there clump and the plate loses stiffness: its first quarter period grows by far more
-    // than with the fix (measured 0.105 s against 0.070 s with momentum_correction, 0.126 s
-    // against 0.073 s without; theory T/4 = 0.0635 s).
+    // than with the fix (measured 0.105 s against 0.068 s with the shipped consistent artificial
+    // stress and momentum_correction, 0.070 s with Gray's form; 0.126 s against 0.073 s without
+    // momentum_correction; theory T/4 = 0.0635 s).
     const std::vector<Override> short_run = {{"stages[0].duration", "0.15"}};
     auto off = short_run;
     off.push_back({"stabilisation.artificial_stress", "\"off\""});
@@ -257,12 +258,15 @@ TEST_CASE("oscillating plate without artificial stress shows the tensile instabi
     CHECK((!std::isfinite(without) || without > 1.3 * with));
 }
 
-// KNOWN FAILURE (may_fail): at H/dx = 10 the period is 0.2752 s against 0.2541 s (8.3 % long),
-// 0.2862 s (12.7 %) before momentum_correction; issue 3 stays open on the rest. The discrete
-// stiffness matrix of the same plate (test_plate_spectrum.cpp: no artificial stress, viscosity or
-// XSPH, linearised about the unstressed state) has its first bending mode at 0.2641 s (+3.9 %):
-// the surface rows' operator error is half of the 8.3 %, and the other half comes with the
-// artificial stress and the tensile instability it holds back. The linear spectrum of a
+// KNOWN FAILURE (may_fail): at H/dx = 10 the period over 0.4 s is 0.2709 s against 0.2541 s
+// (6.6 % long) with the consistent artificial stress, 0.2752 s (8.3 %) with Gray's form, 0.2862 s
+// (12.7 %) before momentum_correction; issue 3 stays open on the rest. The discrete stiffness
+// matrix of the same plate (test_plate_spectrum.cpp: no artificial stress, viscosity or XSPH,
+// linearised about the unstressed state) has its first bending mode at 0.2641 s (+3.9 %): that is
+// the surface rows' operator error. Of the 4.4 points that Gray's form added in the time domain,
+// about 3 were its softening of smooth tension by eps kappa (test_elastic_wave.cpp), which the
+// consistent form removes; the rest comes with the tensile instability. H/dx = 20 (seisph bench,
+// full): 0.2556 s over 0.6 s, +0.6 %. The linear spectrum of a
 // second-order (quadratic Taylor) correction is right (0.2567 s, +1.0 %), but its surface weights
 // amplify grid-scale noise about 120-fold: the time-domain plate ran 50 % long. A smaller
 // amplitude (V_f = 0.001) is no better: 0.2819 s (+10.9 %). Measured (issue 3):
@@ -281,8 +285,8 @@ TEST_CASE("oscillating plate without artificial stress shows the tensile instabi
 //   weighted centroid, 0.32 dx inside the surface row (cubic spline, h = 1.3 dx): the outer row
 //   carries 6-7 % less stress than the linear profile (measured 664 against 700-715 Pa/mm) and
 //   half of I. It shrinks with dx; fixing it needs a second-order (quadratic) gradient.
-// - Artificial stress: free-free +4.8 % without it against +6.5 % with (momentum_correction);
-//   epsilon 0.15, 0.3 and 0.5 give the same period, but it makes most of the stress noise
+// - Artificial stress (Gray's form): free-free +4.8 % without it against +6.5 % with
+//   (momentum_correction); epsilon 0.15, 0.3 and 0.5 give the same period, but it makes most of the stress noise
 //   (sigma_yy 2-4 kPa against sigma_xx 6 kPa after a quarter period; 50 Pa without it).
 //   XSPH off, viscosity and the initial rotation of the cross-sections change < 0.5 %.
 // - Reference: Timoshenko (kappa = 5/6, rotary inertia) gives 0.2565 s, 0.96 % above 0.2541 s.

@@ -101,6 +101,9 @@ struct StabilisationCase {
     std::string artificial_stress = "auto";  ///< "auto" | "on" | "off" (Monaghan 2000, Gray et al. 2001)
     double as_epsilon = 0.3;
     double as_n = 0;                      ///< exponent; 0 = W(0)/W(dx) (Bui et al. 2008)
+    /// "gray": f^n (R_i + R_j) as in Gray et al. 2001; "consistent": (f^n - kappa)(R_i + R_j),
+    /// kappa the lattice's first-moment ratio, so that a linear stress field gets no artificial force
+    std::string as_form = "gray";
     std::string regularisation = "auto";  ///< "auto" | "mls" | "shepard" | "off"
     int regularisation_every = 40;        ///< steps between stress regularisations
     double xsph = 0;                      ///< XSPH epsilon (0 = off)

@@ -102,4 +102,10 @@ private:
     double h_;
 };
 
+/// The artificial stress's first-moment ratio over a square lattice of spacing dx:
+/// kappa = sum_j x_j^2 F(r_j) f_j^n / sum_j x_j^2 F(r_j), f = W(r)/W(dx). Gray's term
+/// sum_j m_j f^n (R_i + R_j) grad W_ij is kappa times the divergence of a linear field R in the
+/// bulk; artificial_stress_form = "consistent" uses f^n - kappa, which has no first moment.
+double artificial_stress_kappa(const Kernel& K, double dx, double n);
+
 }  // namespace seisph
