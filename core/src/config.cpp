@@ -110,6 +110,12 @@ void read_discretisation(TableReader r, Case& c) {
                    "(conserves linear momentum): "
                    "free-surface rows then feel the stress gradient the velocity gradient measures "
                    "(bending)"));
+    if (c.momentum_correction && !c.gradient_correction)
+        c.warnings.push_back(r.where("momentum_correction") + ": " + r.key_path("momentum_correction") +
+                             " = true with " + r.key_path("gradient_correction") +
+                             " = false: the corrected momentum term is the adjoint of the corrected velocity "
+                             "gradient only, so with the plain gradient the forces' power is not the stress "
+                             "power at free surfaces; set both to true (or both to false, the paper's plain SPH)");
     c.jitter = r.real(real_param("jitter", "-", 0.0, "random initial position offsets, fraction of spacing").range(0, 0.2));
     c.jitter_seed = r.integer(int_param("jitter_seed", 1, "seed of the jitter").range(0, 1e15));
     r.finish();

@@ -130,6 +130,23 @@ TEST_CASE("the resolved case of a polygon body validates again (vertices are wri
     CHECK(again.output.find("vertices") != std::string::npos);
 }
 
+// momentum_correction alone (gradient_correction off) pairs a corrected momentum term with the
+// plain velocity gradient: not adjoint (test_elastic_wave.cpp), so it is accepted with a warning.
+TEST_CASE("momentum_correction without gradient_correction is accepted with a warning naming both keys") {
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    const Result both = seisph_cli("check " + tiny + " --set discretisation.momentum_correction=true");
+    CHECK(both.code == 0);
+    CHECK(both.output.find("warning") == std::string::npos);
+    const Result alone = seisph_cli("check " + tiny +
+                                    " --set discretisation.momentum_correction=true"
+                                    " --set discretisation.gradient_correction=false");
+    INFO(alone.output);
+    CHECK(alone.code == 0);
+    CHECK(alone.output.find("warning") != std::string::npos);
+    CHECK(alone.output.find("discretisation.momentum_correction") != std::string::npos);
+    CHECK(alone.output.find("discretisation.gradient_correction") != std::string::npos);
+}
+
 TEST_CASE("1 and 2 threads give bitwise-identical results (gather-only loops, order-free reductions)") {
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
     const fs::path base = test::temp_dir("threads");
