@@ -1,5 +1,6 @@
 #include "config_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -137,8 +138,14 @@ ParamValues TableReader::params(const std::vector<ParamSpec>& specs) {
 
 void TableReader::finish(const std::vector<std::string>& extra_valid) {
     if (!in_) return;
-    std::vector<std::string> valid = known_;
-    valid.insert(valid.end(), extra_valid.begin(), extra_valid.end());
+    // each name once (two models of one material share their elastic parameters), in order
+    std::vector<std::string> valid;
+    auto add = [&valid](const std::vector<std::string>& names) {
+        for (const auto& k : names)
+            if (std::find(valid.begin(), valid.end(), k) == valid.end()) valid.push_back(k);
+    };
+    add(known_);
+    add(extra_valid);
     for (const auto& [k, n] : *in_) {
         const std::string key(k.str());
         bool ok = false;

@@ -5,6 +5,9 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <set>
+#include <sstream>
+#include <string>
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
@@ -54,6 +57,12 @@ TEST_CASE("bad-input catalogue: every case exits 2 with a message naming what is
         CHECK(r.output.find("error") != std::string::npos);
         CHECK(r.output.find(want) != std::string::npos);
         CHECK(!fs::exists(out));
+        // an unknown-key message lists each valid key once
+        if (const auto at = r.output.find("valid keys here: "); at != std::string::npos) {
+            std::istringstream list(r.output.substr(at + 17, r.output.find('\n', at) - at - 17));
+            std::set<std::string> seen;
+            for (std::string k; std::getline(list >> std::ws, k, ',');) CHECK(seen.insert(k).second);
+        }
     }
     CHECK(n >= 45);
 }
