@@ -3,7 +3,8 @@
 // first bending period from the eigenproblem K u = omega^2 M u, against the Euler-Bernoulli
 // closed form of VERIFICATION.md A.5 (0.2541 s; Timoshenko with kappa = 5/6 and rotary inertia
 // is 0.96 % longer, 0.2565 s). This separates what the kernel-gradient operator gets wrong from
-// what the time-domain run adds (tests/verification/test_soil.cpp: 0.2752 s, +8.3 %).
+// what the time-domain run adds (tests/verification/test_soil.cpp, over 0.4 s: 0.2709 s, +6.6 %
+// with the shipped consistent artificial stress; 0.2752 s, +8.3 % with Gray's form).
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -104,10 +105,12 @@ Spectrum plate_spectrum() {
 }  // namespace
 
 // Measured 0.2641 s: +3.9 % on Euler-Bernoulli (+3.0 % on Timoshenko), about half of the
-// time-domain run's +8.3 %. That part is the operator error of the surface rows, whose first-order
-// corrected gradient is taken 0.3 dx inside them (tests/verification/test_elastic_wave.cpp). The
-// rest (+4.4 %) comes with artificial stress and the tensile instability it holds back, which
-// this linearisation about the unstressed plate does not contain.
+// time-domain run's +8.3 % with Gray's artificial stress. That part is the operator error of the
+// surface rows, whose first-order corrected gradient is taken 0.3 dx inside them
+// (tests/verification/test_elastic_wave.cpp). Of the rest (+4.4 %), about 3 points were Gray's
+// form softening smooth tension by eps kappa, which the consistent form (shipped for the plate)
+// removes; the remaining 2-3 points come with the tensile instability that the artificial stress
+// holds back. This linearisation about the unstressed plate contains neither.
 // Tried and dropped (issue 3 follow-up): a second-order correction (a 5 x 5 Taylor fit with grad W
 // and W (x_j - x_i)^2 test functions, exact for quadratic fields, with its adjoint in the
 // momentum equation) brings this period to 0.2567 s (+1.0 %, +0.1 % on Timoshenko) when the wall
