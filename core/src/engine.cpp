@@ -136,8 +136,7 @@ void Engine::setup_stabilisation() {
     art_stress_ = st.artificial_stress == "on" || (st.artificial_stress == "auto" && tension);
     regularise_ = st.regularisation == "shepard" || st.regularisation == "mls" || (st.regularisation == "auto" && noise);
     const Kernel K(case_.kernel, h_);
-    w_dx_ = K.W(case_.dx);
-    as_n_ = st.as_n > 0 ? st.as_n : K.W(0.0) / w_dx_;
+    as_n_ = st.as_n > 0 ? st.as_n : K.W(0.0) / K.W(case_.dx);
     if (art_stress_) {
         f_art_ = ps_.add_field("artificial_stress", 3);
         // f^n = (W(r)/W(dx))^n tabulated over the support (linear interpolation; relative
@@ -146,10 +145,8 @@ void Engine::setup_stabilisation() {
         const int nt = 4096;
         as_dr_ = K.support() / nt;
         as_table_.resize(nt + 2);
-        for (int k = 0; k <= nt + 1; ++k) {
-            const double fw = K.W(std::min(k * as_dr_, K.support())) / w_dx_;
-            as_table_[k] = fw > 0 ? std::exp(as_n_ * std::log(fw)) : 0.0;
-        }
+        for (int k = 0; k <= nt + 1; ++k)
+            as_table_[k] = artificial_stress_factor(K, std::min(k * as_dr_, K.support()), case_.dx, as_n_);
         if (st.as_form == "consistent") {
             as_kappa_ = artificial_stress_kappa(K, case_.dx, as_n_);
             for (double& t : as_table_) t -= as_kappa_;

@@ -22,17 +22,22 @@ const char* kernel_name(KernelType t) {
 // Gray's form acts on a smoothly stressed body as if its tensile stresses were (1 - eps kappa)
 // times smaller: the oscillating plate ran about 3 % long from this alone. f^n - kappa has a zero
 // first moment and keeps f^n's slope in r, which is what resists the pairing of particles.
+double artificial_stress_factor(const Kernel& K, double r, double dx, double n) {
+    const double f = K.W(r) / K.W(dx);
+    return f > 0 ? std::exp(n * std::log(f)) : 0.0;
+}
+
 double artificial_stress_kappa(const Kernel& K, double dx, double n) {
-    const double w_dx = K.W(dx), sup = K.support();
+    const double sup = K.support();
     const int reach = static_cast<int>(std::ceil(sup / dx));
     double num = 0, den = 0;
     for (int a = -reach; a <= reach; ++a)
         for (int b = -reach; b <= reach; ++b) {
             const double r = dx * std::hypot(a, b);
             if (r <= 0 || r >= sup) continue;
-            const double w = (a * dx) * (a * dx) * K.F(r), f = K.W(r) / w_dx;
+            const double w = (a * dx) * (a * dx) * K.F(r);
             den += w;
-            num += w * (f > 0 ? std::exp(n * std::log(f)) : 0.0);
+            num += w * artificial_stress_factor(K, r, dx, n);
         }
     return num / den;
 }

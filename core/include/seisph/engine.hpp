@@ -193,7 +193,7 @@ private:
     FieldId f_kc_ = -1;  ///< C^-1 per particle (momentum_correction only)
     FieldId f_art_ = -1, f_xsph_ = -1, f_beta_ = -1, f_wdist_ = -1, f_normal_ = -1;
     bool art_stress_ = false, regularise_ = false;
-    double as_n_ = 0, w_dx_ = 0, as_dr_ = 0;
+    double as_n_ = 0, as_dr_ = 0;
     double as_kappa_ = 0;  ///< subtracted from f^n (artificial_stress_form = "consistent"), else 0
     std::vector<double> as_table_;  ///< artificial-stress factor f^n over r in [0, support]
     std::vector<double> reg_buf_;

@@ -102,6 +102,9 @@ private:
     double h_;
 };
 
+/// The artificial stress's pair factor f^n, f = W(r)/W(dx) (Monaghan 2000); 0 outside the support.
+double artificial_stress_factor(const Kernel& K, double r, double dx, double n);
+
 /// The artificial stress's first-moment ratio over a square lattice of spacing dx:
 /// kappa = sum_j x_j^2 F(r_j) f_j^n / sum_j x_j^2 F(r_j), f = W(r)/W(dx). Gray's term
 /// sum_j m_j f^n (R_i + R_j) grad W_ij is kappa times the divergence of a linear field R in the
