@@ -1,5 +1,6 @@
 add_subdirectory(constitutive/linear_elastic)
 add_subdirectory(boundary/rigid_wall)
+add_subdirectory(boundary/clamp)
 add_subdirectory(constitutive/drucker_prager)
 add_subdirectory(ground_motion/record)
 add_subdirectory(ground_motion/harmonic)

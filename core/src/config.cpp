@@ -116,6 +116,15 @@ void read_discretisation(TableReader r, Case& c) {
                              " = false: the corrected momentum term is the adjoint of the corrected velocity "
                              "gradient only, so with the plain gradient the forces' power is not the stress "
                              "power at free surfaces; set both to true (or both to false, the paper's plain SPH)");
+    c.second_order_correction = r.boolean(bool_param(
+        "second_order_correction", false,
+        "subtract the corrected gradient's second-order bias, L - T : grad L / 2 with T = sum_j V_j (x_j - x_i)^2 "
+        "C_i^-T grad W_ij (zero in a regular bulk; at a free surface the first-order gradient is that of a point "
+        "about 0.3 dx inside), with its adjoint in the momentum term; costs two more pair passes"));
+    if (c.second_order_correction && !c.momentum_correction)
+        r.fail("second_order_correction",
+               "true needs " + r.key_path("momentum_correction") +
+                   " = true: its adjoint, which keeps the stiffness symmetric, is part of the corrected momentum term");
     c.jitter = r.real(real_param("jitter", "-", 0.0, "random initial position offsets, fraction of spacing").range(0, 0.2));
     c.jitter_seed = r.integer(int_param("jitter_seed", 1, "seed of the jitter").range(0, 1e15));
     r.finish();

@@ -154,6 +154,7 @@ void Engine::setup_stabilisation() {
     }
     if (st.xsph > 0) f_xsph_ = ps_.add_field("xsph_velocity", kDim);
     if (case_.momentum_correction) f_kc_ = ps_.add_field(field::kernel_correction, kDim * kDim);
+    second_order_ = case_.momentum_correction && case_.second_order_correction;
 }
 
 BaseMotion Engine::base_motion(double t) const { return motion_ ? motion_->at(t) : BaseMotion{}; }
@@ -237,12 +238,15 @@ void Engine::generate_particles() {
         const std::size_t before = ps_.size();
         try {
             bi.impl->generate(ps_, scene, bi.group);
-        } catch (const InputError&) {
+        } catch (const PluginError&) {
             throw;
+        } catch (const InputError& e) {
+            throw InputError("boundaries." + bc.name + ": " + e.what());
         } catch (const std::exception& e) {
             throw PluginError("boundaries." + bc.name + " (" + bc.type + "): " + e.what());
         }
-        if (ps_.size() == before)
+        if (ps_.size() == before &&
+            std::find(ps_.group.begin(), ps_.group.end(), bi.group) == ps_.group.end())
             throw InputError("boundaries." + bc.name + ": the boundary generated no particles");
         boundary_plans_.push_back(bc.name + ": " + bi.impl->describe());
         boundaries_.push_back(std::move(bi));
@@ -328,7 +332,8 @@ void Engine::rebuild_neighbours() {
     for (auto& b : boundaries_) b.own.clear();
     for (std::size_t i = 0; i < n; ++i) {
         if (is_dynamic(ps_.kind[i])) material_index_[ps_.material[i]].push_back(static_cast<std::uint32_t>(i));
-        else {
+        // A boundary's own particles: those it generated, and soil it adopted (clamp).
+        if (ps_.group[i] >= case_.bodies.size()) {
             const std::size_t k = ps_.group[i] - case_.bodies.size();
             if (k < boundaries_.size()) boundaries_[k].own.push_back(static_cast<std::uint32_t>(i));
         }
@@ -344,7 +349,8 @@ ElasticModuli Engine::elastic(int material) const {
 
 std::string Engine::group_name(std::size_t i) const {
     const std::size_t g = ps_.group[i];
-    if (g < case_.bodies.size()) return case_.materials[ps_.material[i]].name;
+    // soil is named by its material, also where a boundary holds it (clamp)
+    if (g < case_.bodies.size() || is_dynamic(ps_.kind[i])) return case_.materials[ps_.material[i]].name;
     const std::size_t k = g - case_.bodies.size();
     return k < boundaries_.size() ? boundaries_[k].name : std::string("?");
 }
@@ -354,10 +360,12 @@ std::size_t Engine::count(Kind k) const {
 }
 
 // Everything held per particle or per pair: fields, lists, and the step's scratch buffers
-// (kernel factors per pair, the regularisation buffer, the checkpoint's rebuild positions).
+// (kernel factors per pair, the regularisation and second-order buffers, the checkpoint's
+// rebuild positions).
 std::size_t Engine::bytes() const {
     return ps_.bytes() + search_->bytes() +
            pair_f_.capacity() * sizeof(float) + reg_buf_.capacity() * sizeof(double) +
+           (so_T_.capacity() + so_Q_.capacity() + so_S_.capacity() + so_L_.capacity()) * sizeof(double) +
            index_lists_bytes();
 }
 
@@ -516,6 +524,145 @@ void Engine::correction_matrices() {
         double inv[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
         invert_correction_2x2(C, inv);  // the identity where C is singular
         B[0][i] = inv[0][0], B[1][i] = inv[0][1], B[2][i] = inv[1][0], B[3][i] = inv[1][1];
+        if (second_order_) {  // the moments T_i of second_order_stress(), soil only
+            double T[3][2] = {};
+            if (is_dynamic(ps_.kind[i]))
+                for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+                    const std::uint32_t j = nbr[k];
+                    const double d0 = x[0][i] - x[0][j], d1 = x[1][i] - x[1][j], r2 = d0 * d0 + d1 * d1;
+                    if (r2 >= sup2) continue;
+                    const double F = K.F(std::sqrt(r2)), Vj = m[j] / rho[j];
+                    const double g0 = (d0 * inv[0][0] + d1 * inv[1][0]) * F, g1 = (d0 * inv[0][1] + d1 * inv[1][1]) * F;
+                    const double xx[3] = {d0 * d0, d0 * d1, d1 * d1};
+                    for (int bc = 0; bc < 3; ++bc) T[bc][0] += Vj * xx[bc] * g0, T[bc][1] += Vj * xx[bc] * g1;
+                }
+            for (int bc = 0; bc < 3; ++bc)
+                for (int d = 0; d < 2; ++d) so_T_[6 * i + 2 * bc + d] = T[bc][d];
+        }
+    }
+}
+
+// second_order_correction. The corrected gradient G_i(phi) = sum_j V_j (phi_j - phi_i) g_ij,
+// g_ij = C_i^-T grad_i W_ij, is exact for linear fields; for a quadratic one with Hessian A it
+// returns grad phi(x_i) + T_i : A / 2, with the moments T_i^{bcd} = sum_j V_j x_ji^b x_ji^c g_ij^d
+// (stored by correction_matrices). T vanishes in a regular bulk; at a free surface it is the
+// gradient of a point about 0.3 dx inside the body, which in bending softens the outer rows, the
+// ones that carry the stiffness (the oscillating plate's period is 3 points shorter with it,
+// tests/verification/test_plate_spectrum.cpp). The rates take
+//   L2_i = L_i - T_i : G_i(L) / 2,
+// the Hessian estimated by the corrected gradient of the neighbours' L (soil neighbours only:
+// boundary particles carry no L; next to a wall T is near zero anyway). For a symmetric
+// stiffness the momentum equation must be its adjoint: the stress power sum_i V_i sigma_i : L2_i
+// is sum_k (V_k sigma_k - R_k) : L_k, with Q_i^{acb} = V_i sum_d sigma_i^{ad} T_i^{bcd} / 2 and
+//   R_k^{ac} = V_k sum_i Q_i^{acb} g_ik^b - Q_k^{acb} sum_j V_j g_kj^b   (soil pairs),
+// so the corrected momentum term uses S_k = sigma_k - R_k / V_k (not symmetric) in place of
+// sigma_k. Two more pair passes per step; a regular bulk is unchanged (T = 0 there).
+template <class Shape>
+void Engine::second_order_stress() {
+    ScopedTimer timer{stats_.timers.seconds[PhaseTimers::interactions]};
+    const KernelT<Shape> K(h_);
+    const double sup2 = K.support() * K.support();
+    const std::size_t n = ps_.owned();
+    const double* x[kDim];
+    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
+    const double* rho = ps_.data(f_rho_);
+    const double* m = ps_.data(f_mass_);
+    const double* s[6] = {};
+    for (int k = 0; k < kStressComponents; ++k) s[k] = ps_.data(f_stress_, k);
+    const double* B[4];
+    for (int k = 0; k < 4; ++k) B[k] = ps_.data(f_kc_, k);
+    const std::uint32_t* off = search_->list().offset.data();
+    const std::uint32_t* nbr = search_->list().index.data();
+    static constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
+    // Q_i^{acb} = 1/2 V_i sum_d sigma^{ad} T^{bcd}
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        const double Vi = m[i] / rho[i];
+        for (int a = 0; a < 2; ++a)
+            for (int c = 0; c < 2; ++c)
+                for (int b = 0; b < 2; ++b) {
+                    double q = 0;
+                    if (is_dynamic(ps_.kind[i]))
+                        for (int d = 0; d < 2; ++d) q += s[kVoigt[a][d]][i] * so_T_[6 * i + 2 * bcx[b][c] + d];
+                    so_Q_[8 * i + 4 * a + 2 * c + b] = 0.5 * Vi * q;
+                }
+    }
+    // R_k^{ac} = V_k sum_i sum_b Q_i^{acb} g_ik^b - sum_b Q_k^{acb} sum_j V_j g_kj^b
+#pragma omp parallel for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) {
+        for (int a = 0; a < 2; ++a)
+            for (int c = 0; c < 2; ++c) so_S_[4 * k + 2 * a + c] = s[kVoigt[a][c]][k];
+        if (!is_dynamic(ps_.kind[k])) continue;
+        double R[2][2] = {}, sg[2] = {};
+        const double Vk = m[k] / rho[k];
+        for (std::uint32_t e = off[k]; e < off[k + 1]; ++e) {
+            const std::uint32_t i = nbr[e];
+            if (!is_dynamic(ps_.kind[i])) continue;  // the adjoint of second_order_rates' soil pairs
+            const double d0 = x[0][i] - x[0][k], d1 = x[1][i] - x[1][k], r2 = d0 * d0 + d1 * d1;
+            if (r2 >= sup2) continue;
+            const double F = K.F(std::sqrt(r2));
+            // g_ik = C_i^-T grad_i W_ik, grad_i W_ik = (x_i - x_k) F
+            const double gi0 = (d0 * B[0][i] + d1 * B[2][i]) * F, gi1 = (d0 * B[1][i] + d1 * B[3][i]) * F;
+            // g_kj with j = i: C_k^-T grad_k W_ki, grad_k = -(x_i - x_k) F
+            const double gk0 = -(d0 * B[0][k] + d1 * B[2][k]) * F, gk1 = -(d0 * B[1][k] + d1 * B[3][k]) * F;
+            const double Vi = m[i] / rho[i];
+            sg[0] += Vi * gk0, sg[1] += Vi * gk1;
+            for (int a = 0; a < 2; ++a)
+                for (int c = 0; c < 2; ++c)
+                    R[a][c] += Vk * (so_Q_[8 * i + 4 * a + 2 * c] * gi0 + so_Q_[8 * i + 4 * a + 2 * c + 1] * gi1);
+        }
+        for (int a = 0; a < 2; ++a)
+            for (int c = 0; c < 2; ++c) {
+                R[a][c] -= so_Q_[8 * k + 4 * a + 2 * c] * sg[0] + so_Q_[8 * k + 4 * a + 2 * c + 1] * sg[1];
+                so_S_[4 * k + 2 * a + c] -= R[a][c] / Vk;
+            }
+    }
+}
+
+// L2 = L - T : G(L) / 2 after rates(), on the same geometry (see second_order_stress).
+template <class Shape>
+void Engine::second_order_rates() {
+    ScopedTimer timer{stats_.timers.seconds[PhaseTimers::interactions]};
+    const KernelT<Shape> K(h_);
+    const double sup2 = K.support() * K.support();
+    const std::size_t n = ps_.owned();
+    const double* x[kDim];
+    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
+    const double* rho = ps_.data(f_rho_);
+    const double* m = ps_.data(f_mass_);
+    const double* B[4];
+    for (int k = 0; k < 4; ++k) B[k] = ps_.data(f_kc_, k);
+    double* L[4];
+    for (int k = 0; k < 4; ++k) L[k] = ps_.data(f_velgrad_, k);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 4; ++k) so_L_[4 * i + k] = L[k][i];
+    const std::uint32_t* off = search_->list().offset.data();
+    const std::uint32_t* nbr = search_->list().index.data();
+    static constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!is_dynamic(ps_.kind[i])) continue;
+        double G[4][2] = {};  // G^b of L^a_c (index a*2+c)
+        for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
+            const std::uint32_t j = nbr[e];
+            if (!is_dynamic(ps_.kind[j])) continue;
+            const double d0 = x[0][i] - x[0][j], d1 = x[1][i] - x[1][j], r2 = d0 * d0 + d1 * d1;
+            if (r2 >= sup2) continue;
+            const double F = K.F(std::sqrt(r2)), Vj = m[j] / rho[j];
+            const double g0 = (d0 * B[0][i] + d1 * B[2][i]) * F, g1 = (d0 * B[1][i] + d1 * B[3][i]) * F;
+            for (int ac = 0; ac < 4; ++ac) {
+                const double dl = so_L_[4 * j + ac] - so_L_[4 * i + ac];
+                G[ac][0] += Vj * dl * g0, G[ac][1] += Vj * dl * g1;
+            }
+        }
+        for (int a = 0; a < 2; ++a)
+            for (int d = 0; d < 2; ++d) {
+                double corr = 0;
+                for (int b = 0; b < 2; ++b)
+                    for (int c = 0; c < 2; ++c) corr += so_T_[6 * i + 2 * bcx[b][c] + d] * G[2 * a + c][b];
+                L[2 * a + d][i] = so_L_[4 * i + 2 * a + d] - 0.5 * corr;
+            }
     }
 }
 
@@ -564,6 +711,7 @@ void Engine::forces() {
     const std::uint32_t* nbr = search_->list().index.data();
     pair_f_.resize(search_->list().index.size());
     float* pf = pair_f_.data();
+    const double* SO = (Corrected && second_order_) ? so_S_.data() : nullptr;
 
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad)
@@ -573,7 +721,7 @@ void Engine::forces() {
         for (int d = 0; d < kDim; ++d) xi[d] = x[d][i], vi[d] = v[d][i];
         const double rhoi = rho[i], iri2 = 1.0 / (rhoi * rhoi);
         for (int p = 0; p < kDim; ++p)
-            for (int q = 0; q < kDim; ++q) si[p][q] = s[kVoigt[p][q]][i] * iri2;
+            for (int q = 0; q < kDim; ++q) si[p][q] = (SO ? SO[4 * i + 2 * p + q] : s[kVoigt[p][q]][i]) * iri2;
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
             const std::uint32_t j = nbr[k];
             double dx[kDim], r2 = 0;
@@ -608,7 +756,7 @@ void Engine::forces() {
                                       B[1][j] * gw[0] + B[3][j] * gw[1]};
                 for (int p = 0; p < kDim; ++p)
                     for (int q = 0; q < kDim; ++q)
-                        t_c[p] += si[p][q] * gi[q] + s[kVoigt[p][q]][j] * irj2 * gj[q];
+                        t_c[p] += si[p][q] * gi[q] + (SO ? SO[4 * j + 2 * p + q] : s[kVoigt[p][q]][j]) * irj2 * gj[q];
                 for (int p = 0; p < kDim; ++p)
                     for (int q = 0; q < kDim; ++q) T[p][q] = 0.0;
             } else {
@@ -744,7 +892,12 @@ void Engine::dispatch_forces() {
     auto go = [&](auto shape) {
         using S = decltype(shape);
         if (corrected) {
+            if (second_order_) {
+                const std::size_t n = ps_.size();
+                so_T_.resize(6 * n), so_Q_.resize(8 * n), so_S_.resize(4 * n), so_L_.resize(4 * n);
+            }
             correction_matrices<S>();
+            if (second_order_) second_order_stress<S>();
             if (art_stress_)
                 morris ? forces<S, true, true, true>() : forces<S, true, false, true>();
             else
@@ -766,6 +919,7 @@ void Engine::dispatch_rates() {
         using S = decltype(shape);
         if (xsph) morris ? rates<S, true, true>() : rates<S, false, true>();
         else morris ? rates<S, true, false>() : rates<S, false, false>();
+        if (second_order_) second_order_rates<S>();
     };
     if (case_.kernel == KernelType::cubic_spline) go(CubicSpline{});
     else go(WendlandC2{});
@@ -1359,7 +1513,9 @@ std::string Engine::plan() const {
         const double np = static_cast<double>(std::max<std::size_t>(1, ps_.size()));
         // The pair cache (F per listed pair, float) is allocated at the first step: count it as it will be.
         const std::size_t lists = search_->list().bytes(), pairs = search_->list().index.size() * sizeof(float);
-        const std::size_t other = bytes() - ps_.bytes() - lists - pair_f_.capacity() * sizeof(float);
+        // So are the second-order correction's buffers (6 + 8 + 4 + 4 doubles per particle).
+        const std::size_t so = second_order_ && so_T_.empty() ? 22 * sizeof(double) * ps_.size() : 0;
+        const std::size_t other = bytes() + so - ps_.bytes() - lists - pair_f_.capacity() * sizeof(float);
         os << "memory: " << std::lround((ps_.bytes() + lists + pairs + other) / np) << " bytes per particle (fields "
            << std::lround(ps_.bytes() / np) << ", neighbour lists " << std::lround(lists / np) << ", pair cache "
            << std::lround(pairs / np) << ", cells and other " << std::lround(other / np)
@@ -1387,7 +1543,8 @@ std::string Engine::plan() const {
         }
         if (f_kc_ >= 0)
             os << "  " << k++
-               << ". kernel-gradient correction matrices C^-1 (momentum_correction)\n";
+               << ". kernel-gradient correction matrices C^-1 (momentum_correction)"
+               << (second_order_ ? ", second-order moments T and the adjoint stress S = sigma - R / V" : "") << "\n";
         os << "  " << k++ << ". forces: momentum (eq. 5) from sigma_n"
            << (f_kc_ >= 0 ? " with corrected kernel gradients" : "")
            << ", artificial viscosity alpha = " << case_.av_alpha << ", beta = " << case_.av_beta
@@ -1400,7 +1557,8 @@ std::string Engine::plan() const {
         bool mid = false;
         for (const auto& b : boundaries_) mid = mid || (b.phases & kPhaseAfterKick);
         if (mid) os << "  " << k++ << ". boundaries, virtual velocity from the kicked soil\n";
-        os << "  " << k++ << ". rates: velocity gradient and continuity (eq. 4) from v_{n+1}\n";
+        os << "  " << k++ << ". rates: velocity gradient and continuity (eq. 4) from v_{n+1}"
+           << (second_order_ ? ", second-order correction L - T : grad L / 2 (second_order_correction)" : "") << "\n";
         os << "  " << k++ << ". stress: Jaumann rotation, then";
         for (std::size_t m = 0; m < case_.materials.size(); ++m) {
             std::string want = case_.materials[m].model;

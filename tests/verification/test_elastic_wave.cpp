@@ -95,6 +95,7 @@ std::unique_ptr<Engine> probe_block(Registry& reg, const std::string& discretisa
 // plain SPH sum is not (its kernel sum is cut at a surface). For a quadratic field the first-order
 // correction is off by the Hessian times the stencil's off-centre moment, about 0.3 dx at a
 // surface row: the operator error behind the plate's stiffness deficit (test_plate_spectrum.cpp).
+// second_order_correction subtracts that term, the Hessian taken from the neighbours' L.
 TEST_CASE(
     "corrected velocity gradient: exact for linear fields at free surfaces, the plain sum is not") {
     Registry reg;
@@ -102,9 +103,10 @@ TEST_CASE(
     struct Field {
         double a[2][2], q;  // v = a x + q (3 x^2 - 2 x y + y^2, -x^2 + 4 x y + 2 y^2)
     };
-    auto worst = [&](bool corrected, const Field& f, double& interior) {
+    double faces = 0;  // the top and bottom faces' rows, away from the corners
+    auto worst = [&](bool corrected, const Field& f, double& interior, const char* more = "") {
         auto e = probe_block(
-            reg, std::string("gradient_correction = ") + (corrected ? "true" : "false") + "\n",
+            reg, std::string("gradient_correction = ") + (corrected ? "true" : "false") + "\n" + more,
             "[0.1, 0.05]");
         ParticleStore& ps = e->particles();
         const FieldId fx = ps.find(field::pos), fv = ps.find(field::vel),
@@ -123,7 +125,7 @@ TEST_CASE(
         for (std::size_t i = 0; i < ps.size(); ++i) x0[i] = {ps.data(fx, 0)[i], ps.data(fx, 1)[i]};
         e->step();
         double out = 0;
-        interior = 0;
+        interior = faces = 0;
         for (std::size_t i = 0; i < ps.size(); ++i) {
             double err = 0;
             for (int k = 0; k < 4; ++k)
@@ -131,19 +133,35 @@ TEST_CASE(
             out = std::max(out, err);
             if (x0[i][0] > 0.02 && x0[i][0] < 0.08 && x0[i][1] > 0.02 && x0[i][1] < 0.03)
                 interior = std::max(interior, err);
+            if (x0[i][0] > 0.02 && x0[i][0] < 0.08) faces = std::max(faces, err);
         }
         return out;
     };
     const Field linear{{{0.3, -0.2}, {0.5, 0.1}}, 0.0}, quadratic{{{0, 0}, {0, 0}}, 1.0};
     double in_c = 0, in_p = 0, in_q = 0;
     const double lin_c = worst(true, linear, in_c), lin_p = worst(false, linear, in_p);
-    const double quad_c = worst(true, quadratic, in_q);
+    const double quad_c = worst(true, quadratic, in_q), faces_c = faces;
+    // second_order_correction subtracts T : grad L / 2, the Hessian from the neighbours' L
+    const char* so = "momentum_correction = true\nsecond_order_correction = true\n";
+    double in_q2 = 0, in_l2 = 0;
+    const double quad_2 = worst(true, quadratic, in_q2, so), faces_2 = faces;
+    const double lin_2 = worst(true, linear, in_l2, so);
     MESSAGE("linear field (|grad| 0.5 1/s): largest error corrected "
-            << lin_c << " 1/s, plain " << lin_p << " (interior " << in_p << ")");
+            << lin_c << " 1/s, plain " << lin_p << " (interior " << in_p << "), second order " << lin_2);
     MESSAGE("quadratic field (Hessian 2-6 1/(m s)): corrected, largest error "
-            << quad_c << " 1/s, interior " << in_q);
+            << quad_c << " 1/s, interior " << in_q << ", faces " << faces_c << "; second order " << quad_2
+            << ", interior " << in_q2 << ", faces " << faces_2);
     CHECK(lin_c < 1e-9);  // round-off: C is summed with the same cached kernel factors
     CHECK(lin_p > 0.05);  // the cut kernel sum at a surface: tens of percent of the gradient
+    // A linear field has a zero Hessian: nothing is subtracted (but L~ is summed with the cached
+    // single-precision kernel factors and C^-1 in double, so L is constant only to about 1e-7).
+    CHECK(lin_2 < 1e-6);
+    // Measured: interior 7.8e-4 -> 4.6e-6 (the jitter's off-centre moments), faces 0.0142 ->
+    // 0.0072. Only half at the faces, in one pass: the neighbours' L, from which the Hessian is
+    // taken, carry the first-order bias themselves, and it changes from row to row there.
+    CHECK(in_q2 < 0.1 * in_q);
+    CHECK(faces_2 < 0.6 * faces_c);
+    CHECK(quad_2 < 0.6 * quad_c);
 }
 
 // The corrected momentum term (momentum_correction) is the adjoint of the corrected velocity
@@ -192,6 +210,9 @@ TEST_CASE(
         return std::abs(force_power + stress_power) / scale;
     };
     CHECK(mismatch("momentum_correction = true\n") < 1e-6);
+    // second_order_correction: the momentum term with S = sigma - R / V is the adjoint of
+    // L - T : grad L / 2 (engine.cpp, second_order_stress)
+    CHECK(mismatch("momentum_correction = true\nsecond_order_correction = true\n") < 1e-6);
     CHECK(mismatch("gradient_correction = false\n") < 1e-6);
     CHECK(mismatch("gradient_correction = true\n") > 1e-3);
 }

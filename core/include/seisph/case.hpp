@@ -135,6 +135,7 @@ struct Case {
     double jitter = 0;         ///< random initial offsets, as a fraction of dx (stability tests)
     bool gradient_correction = true;  ///< corrected kernel gradient for the velocity gradient
     bool momentum_correction = false;  ///< the same in the momentum equation's stress term
+    bool second_order_correction = false;  ///< subtract the corrected gradient's second-order bias
     long long jitter_seed = 1;
 
     // physics

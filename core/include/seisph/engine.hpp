@@ -162,6 +162,10 @@ private:
     void forces();
     template <class Shape, bool Morris, bool Xsph>
     void rates();
+    template <class Shape>
+    void second_order_stress();
+    template <class Shape>
+    void second_order_rates();
     void dispatch_forces();
     void dispatch_rates();
     void compute_artificial_stress();
@@ -193,6 +197,10 @@ private:
     FieldId f_kc_ = -1;  ///< C^-1 per particle (momentum_correction only)
     FieldId f_art_ = -1, f_xsph_ = -1, f_beta_ = -1, f_wdist_ = -1, f_normal_ = -1;
     bool art_stress_ = false, regularise_ = false;
+    // second_order_correction: per particle the moments T (6), Q = V sigma T / 2 (8), the
+    // effective stress S = sigma - R / V (4, not symmetric) and the first-order L (4)
+    bool second_order_ = false;
+    std::vector<double> so_T_, so_Q_, so_S_, so_L_;
     double as_n_ = 0, as_dr_ = 0;
     double as_kappa_ = 0;  ///< subtracted from f^n (artificial_stress_form = "consistent"), else 0
     std::vector<double> as_table_;  ///< artificial-stress factor f^n over r in [0, support]

@@ -1,0 +1,1 @@
+seisph_add_plugin(clamp SOURCES clamp.cpp)
