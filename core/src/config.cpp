@@ -1,6 +1,8 @@
 // Case parsing and validation: TOML -> Case. Every value is checked where it enters, with
 // the key's full path, the value and the valid range in the message (exit code 2).
 #include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <fstream>
@@ -178,6 +180,58 @@ std::vector<std::string> table_keys(const toml::node* n) {
     if (n && n->is_table())
         for (const auto& [k, v] : *n->as_table()) keys.emplace_back(k.str());
     return keys;
+}
+
+// toml++ (Debian's build) prints floats with 17 significant digits: 0.29999999999999999 for the
+// 0.3 a user wrote. Rewrite every float in a value position (after '=' or ',', or opening an
+// array there) in its shortest form that reads back to the same double (std::to_chars); strings,
+// comments, keys and table headers are left as they are.
+std::string shortest_floats(const std::string& in) {
+    std::string out;
+    out.reserve(in.size());
+    char prev = '\n';  // last character written that is not a space
+    char before_bracket = '\n';
+    for (std::size_t i = 0; i < in.size();) {
+        const char ch = in[i];
+        if (ch == '#') {  // a comment, to the end of the line
+            const std::size_t e = std::min(in.find('\n', i), in.size());
+            out.append(in, i, e - i), i = e;
+            continue;
+        }
+        if (ch == '"' || ch == '\'') {  // a string (basic strings may hold escaped quotes)
+            std::size_t e = i + 1;
+            while (e < in.size() && in[e] != ch) e += (ch == '"' && in[e] == '\\') ? 2 : 1;
+            e = std::min(e + 1, in.size());
+            out.append(in, i, e - i), i = e, prev = ch;
+            continue;
+        }
+        const bool value_position =
+            prev == '=' || prev == ',' || (prev == '[' && (before_bracket == '=' || before_bracket == ',' || before_bracket == '['));
+        if (value_position && (std::isdigit(static_cast<unsigned char>(ch)) || ch == '-' || ch == '+')) {
+            std::size_t e = i;
+            while (e < in.size() && std::string_view("0123456789+-.eE_").find(in[e]) != std::string_view::npos) ++e;
+            const std::string tok = in.substr(i, e - i);
+            double v = 0;
+            const auto [ptr, ec] = std::from_chars(tok.data() + (tok[0] == '+'), tok.data() + tok.size(), v);
+            if (tok.find_first_of(".eE") != std::string::npos && ec == std::errc() && ptr == tok.data() + tok.size()) {
+                char buf[64];
+                const double a = std::abs(v);  // plain digits for everyday magnitudes: 2000000.0, 0.0005
+                const auto res = (a >= 1e-5 && a < 1e16) ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed)
+                                                         : std::to_chars(buf, buf + sizeof buf, v);
+                std::string str(buf, res.ptr);
+                if (str.find_first_of(".eEn") == std::string::npos) str += ".0";  // (n: inf, nan)
+                out += str;
+            } else {
+                out += tok;
+            }
+            i = e, prev = '0';
+            continue;
+        }
+        if (ch == '[') before_bracket = prev;
+        if (!std::isspace(static_cast<unsigned char>(ch))) prev = ch;
+        out += ch, ++i;
+    }
+    return out;
 }
 
 }  // namespace
@@ -677,7 +731,7 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
 
     std::ostringstream os;
     os << "# resolved by seisph from " << source << ": every default filled in\n" << resolved << "\n";
-    c.resolved_toml = os.str();
+    c.resolved_toml = shortest_floats(os.str());
     return c;
 }
 

@@ -117,7 +117,11 @@ TEST_CASE("a run writes every output of DESIGN.md section 5, and resolved.toml r
     const std::string csv = test::read_file(out / "particles/final.csv");
     CHECK(csv.rfind("id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p", 0) == 0);
     CHECK(test::read_file(out / "monitors.csv").rfind("time_s,monitor,x_m,y_m,ux_m,uy_m,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2", 0) == 0);
-    CHECK(test::read_file(out / "resolved.toml").find("h_factor") != std::string::npos);
+    const std::string resolved = test::read_file(out / "resolved.toml");
+    CHECK(resolved.find("h_factor") != std::string::npos);
+    // numbers in their shortest round-trip form (spacing = 0.1 in tiny.toml), not 0.10000000000000001
+    CHECK(resolved.find("spacing = 0.1\n") != std::string::npos);
+    CHECK(resolved.find("0000000001") == std::string::npos);
 
     const fs::path again = out.parent_path() / "again";
     const Result r2 = seisph_cli("run " + (out / "resolved.toml").string() + " --quiet --threads 1 --out " + again.string());
