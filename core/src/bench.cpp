@@ -324,8 +324,8 @@ const std::vector<AccuracyCase>& accuracy_cases() {
          "|T - T_EB| / T_EB, T the period of the tip's vertical velocity, T_EB = 0.2541 s "
          "(Euler-Bernoulli, VERIFICATION.md A.5)",
          "period (s)",
-         // H/dx = 4, 5, 6 (quick); up to 20 (VERIFICATION.md A.5's 3 % resolution: about 580 s
-         // on one thread)
+         // H/dx = 4, 5, 6 (quick); up to 20 (VERIFICATION.md A.5's 3 % resolution: about 1200 s
+         // on one thread with the second-order correction)
          {0.005, 0.004, 0.02 / 6},
          {0.005, 0.004, 0.02 / 6, 0.0025, 0.002, 0.001},
          quiet,

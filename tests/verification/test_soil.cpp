@@ -232,67 +232,56 @@ TEST_CASE("column collapse a = 2: normalised run-out in [2.40, 3.60], final heig
 }
 
 namespace {
-// First zero crossing of the plate tip's vertical velocity: a quarter period.
-double quarter_period(const test::CaseResult& r) {
+// The n-th zero crossing of the plate tip's vertical velocity (n = 1: a quarter period).
+double zero_crossing(const test::CaseResult& r, int n) {
     const MonitorSeries& m = r.monitors.front();
     for (std::size_t k = 1; k < m.t.size(); ++k)
-        if ((m.vy[k - 1] > 0) != (m.vy[k] > 0))
+        if ((m.vy[k - 1] > 0) != (m.vy[k] > 0) && --n == 0)
             return m.t[k - 1] + (m.t[k] - m.t[k - 1]) * m.vy[k - 1] / (m.vy[k - 1] - m.vy[k]);
     return NAN;
 }
 }  // namespace
 
 TEST_CASE("oscillating plate without artificial stress shows the tensile instability") {
-    // The bending mode puts one face in tension; without the artificial stress the particles
-    // there clump and the plate loses stiffness: its first quarter period grows by far more
-    // than with the fix (measured 0.105 s against 0.068 s with the shipped consistent artificial
-    // stress and momentum_correction, 0.070 s with Gray's form; 0.126 s against 0.073 s without
-    // momentum_correction; theory T/4 = 0.0635 s).
-    const std::vector<Override> short_run = {{"stages[0].duration", "0.15"}};
+    // The bending mode puts one face in tension; without the artificial stress the plate loses
+    // stiffness there as the tensile instability grows. Measured (shipped plate: clamp,
+    // second-order correction, consistent artificial stress): the tip's velocity crosses zero the
+    // second time (three quarters of a period) at 0.1972 s with the artificial stress, 0.2255 s
+    // without (+14 %; theory 0.1906 s); over 0.6 s the period is 0.2634 s against 0.3006 s. It
+    // is the instability, not the operator: at V_f = 1e-4 (stresses 100 times smaller, so the
+    // instability grows 10 times slower) the plate without artificial stress runs at the
+    // operator's 0.2711 s (test_plate_spectrum.cpp). The half-periods scatter by about 0.5 %;
+    // the threshold is 8 %.
+    const std::vector<Override> short_run = {{"stages[0].duration", "0.25"}};
     auto off = short_run;
     off.push_back({"stabilisation.artificial_stress", "\"off\""});
-    const double with = quarter_period(test::run_case("configs/verification/oscillating_plate.toml", short_run, "plate"));
-    const double without = quarter_period(test::run_case("configs/verification/oscillating_plate.toml", off, "plate-off"));
-    MESSAGE("quarter period with artificial stress " << with << " s, without " << without << " s (theory 0.0635 s)");
+    const double with = zero_crossing(test::run_case("configs/verification/oscillating_plate.toml", short_run, "plate"), 2);
+    const double without =
+        zero_crossing(test::run_case("configs/verification/oscillating_plate.toml", off, "plate-off"), 2);
+    MESSAGE("second zero crossing of the tip velocity with artificial stress " << with << " s, without " << without
+                                                                             << " s (theory 0.1906 s)");
     CHECK(std::isfinite(with));
-    CHECK((!std::isfinite(without) || without > 1.3 * with));
+    CHECK((!std::isfinite(without) || without > 1.08 * with));
 }
 
-// KNOWN FAILURE (may_fail): at H/dx = 10 the period over 0.4 s is 0.2709 s against 0.2541 s
-// (6.6 % long) with the consistent artificial stress, 0.2752 s (8.3 %) with Gray's form, 0.2862 s
-// (12.7 %) before momentum_correction; issue 3 stays open on the rest. The discrete stiffness
-// matrix of the same plate (test_plate_spectrum.cpp: no artificial stress, viscosity or XSPH,
-// linearised about the unstressed state) has its first bending mode at 0.2641 s (+3.9 %): that is
-// the surface rows' operator error. Of the 4.4 points that Gray's form added in the time domain,
-// about 3 were its softening of smooth tension by eps kappa (test_elastic_wave.cpp), which the
-// consistent form removes; the rest comes with the tensile instability. H/dx = 20 (seisph bench,
-// full): 0.2556 s over 0.6 s, +0.6 %. The linear spectrum of a
-// second-order (quadratic Taylor) correction is right (0.2567 s, +1.0 %), but its surface weights
-// amplify grid-scale noise about 120-fold: the time-domain plate ran 50 % long. A smaller
-// amplitude (V_f = 0.001) is no better: 0.2819 s (+10.9 %). Measured (issue 3):
-// - Not the clamp. A free-free plate (no boundary at all, L = 0.4 m, first mode kL = 4.730,
-//   Timoshenko 0.1613 s, Euler-Bernoulli 0.1597 s) is as long: 0.1776 s (+10.1 % on Timoshenko),
-//   0.1718 s (+6.5 %) with momentum_correction. A genuine clamp (plate material continued 3 dx or
-//   L/4 into x < 0, velocity held at zero, stress integrated like the plate's) instead of the
-//   rigid_wall layers: 14.1 % (9.8 % with momentum_correction), i.e. no better than the walls.
-// - Plane strain is right: sigma_zz = nu (sigma_xx + sigma_yy) to 1e-3, and without artificial
-//   stress sigma_yy stays below 1 % of sigma_xx; the bending moment from the stress is 0.94-0.95
-//   E' I kappa of the fitted mode shape (E' = E / (1 - nu^2)); E instead of E' would be +9.0 %.
-// - Operator consistency (corrected velocity gradient, plain momentum sum): the free-surface rows
-//   feel only C_xx ~ 0.75 of the stress gradient they are strained by; momentum_correction
-//   (corrected gradient in the momentum equation too) takes 4.4 points off.
-// - Outer-fibre stress: the first-order corrected gradient is evaluated at the stencil's
-//   weighted centroid, 0.32 dx inside the surface row (cubic spline, h = 1.3 dx): the outer row
-//   carries 6-7 % less stress than the linear profile (measured 664 against 700-715 Pa/mm) and
-//   half of I. It shrinks with dx; fixing it needs a second-order (quadratic) gradient.
-// - Artificial stress (Gray's form): free-free +4.8 % without it against +6.5 % with
-//   (momentum_correction); epsilon 0.15, 0.3 and 0.5 give the same period, but it makes most of the stress noise
-//   (sigma_yy 2-4 kPa against sigma_xx 6 kPa after a quarter period; 50 Pa without it).
-//   XSPH off, viscosity and the initial rotation of the cross-sections change < 0.5 %.
-// - Reference: Timoshenko (kappa = 5/6, rotary inertia) gives 0.2565 s, 0.96 % above 0.2541 s.
-// - H/dx = 20 (dx = 1 mm, 0.42 s) with momentum_correction: 0.2639 s, +3.9 % (2.9 % above
-//   Timoshenko), against the 3 % of VERIFICATION.md A.5; before it about 10 %.
-TEST_CASE("oscillating plate: period within 5 % of Euler-Bernoulli at H/dx = 10" * doctest::may_fail()) {
+// At H/dx = 10, over 0.4 s: 0.2640 s, +3.9 % (over 0.6 s: 0.2634 s, +3.70 %; Timoshenko +2.7 %),
+// where the operator alone puts it (test_plate_spectrum.cpp: 0.2627 s, +3.37 %). H/dx = 20
+// (seisph bench, full): see README. What took it there (issue 3), each measured over 0.6 s:
+// - momentum_correction (the corrected gradient in the momentum equation too, its adjoint):
+//   +12.7 % -> +8.3 % (0.4 s; Gray's artificial stress, rigid_wall clamp).
+// - The consistent artificial stress (f^n - kappa; Gray's form softens smooth tension by eps
+//   kappa, test_elastic_wave.cpp): +9.05 % -> +5.98 % (rigid_wall clamp).
+// - The clamp: rigid_wall layers, whose stress is extrapolated from the plate, make the stiffness
+//   3 % asymmetric, with complex eigenvalue pairs; the clamp plugin holds the plate's own
+//   particles (x < 0), strained like the rest (Gray et al.'s clamp), and K is symmetric. Alone it
+//   is a little longer: +6.9 % (operator +6.7 %, against the walls' +7.3 %).
+// - second_order_correction: the first-order corrected gradient of a surface row is that of a
+//   point 0.3 dx inside, which softens the outer fibres; subtracting T : grad L / 2 (with its
+//   adjoint): +6.9 % -> +3.7 %.
+// - Plane strain is right: sigma_zz = nu (sigma_xx + sigma_yy); E instead of E' would be +9.0 %.
+// - Left: about 1 point is the beam's own shear and rotary inertia (Timoshenko, 0.2565 s) and
+//   0.5 point the midpoint quadrature of I over 10 rows (sum y^2 dx is 1 % below H^3 / 12).
+TEST_CASE("oscillating plate: period within 5 % of Euler-Bernoulli at H/dx = 10") {
     const auto r = test::run_case("configs/verification/oscillating_plate.toml", {{"stages[0].duration", "0.4"}},
                                   "plate-period");
     for (const auto& line : r.verification.lines) MESSAGE(line);
