@@ -220,7 +220,7 @@ TEST_CASE("configs/slope: the eight Table 3 cases validate with Table 4 soil and
         CHECK(WIFEXITED(status));
         CHECK(WEXITSTATUS(status) == 0);
         CHECK(out.find("cohesion = 500.0") != std::string::npos);
-        CHECK(out.find("spacing = 0.2000") != std::string::npos);
+        CHECK(out.find("spacing = 0.2\n") != std::string::npos);
         const bool shaken = name.find("-2.toml") != std::string::npos;
         CHECK((out.find("ground_motion = 'kobe'") != std::string::npos) == shaken);
     }
