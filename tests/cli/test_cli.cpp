@@ -131,6 +131,20 @@ TEST_CASE("a run writes every output of DESIGN.md section 5, and resolved.toml r
     CHECK(test::read_file(again / "particles/final.csv") == csv);
 }
 
+// The fuzzer's seeds are where its mutations start: a seed that fails validation only explores
+// the error path. Each must check cleanly (its "#--set" lines are the fuzzer's, not needed here).
+TEST_CASE("every fuzz_parse_case seed is a valid case") {
+    int n = 0;
+    for (const auto& f : fs::directory_iterator(test::source_dir() / "tests/fuzz/corpus/fuzz_parse_case")) {
+        if (f.path().extension() != ".toml") continue;
+        const Result r = seisph_cli("check " + f.path().string());
+        INFO(f.path().filename().string() << ": " << r.output);
+        CHECK(r.code == 0);
+        ++n;
+    }
+    CHECK(n >= 2);
+}
+
 TEST_CASE("the resolved case of a polygon body validates again (vertices are written out)") {
     // Found by fuzz/fuzz_parse_case: resolved.toml lacked bodies.*.vertices.
     const Result r = seisph_cli("check " + (test::source_dir() / "configs/demo/slope_settle.toml").string());
