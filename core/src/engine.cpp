@@ -542,6 +542,24 @@ void Engine::correction_matrices() {
     }
 }
 
+namespace {
+// What the second-order passes read of each pair: positions, density, mass, C^-1 and the lists.
+struct CorrectedPairs {
+    const double* x[kDim];
+    const double* rho;
+    const double* m;
+    const double* B[4];
+    const std::uint32_t* off;
+    const std::uint32_t* nbr;
+    CorrectedPairs(const ParticleStore& ps, const NeighbourList& list, FieldId pos, FieldId density, FieldId mass,
+                   FieldId kc)
+        : rho(ps.data(density)), m(ps.data(mass)), off(list.offset.data()), nbr(list.index.data()) {
+        for (int d = 0; d < kDim; ++d) x[d] = ps.data(pos, d);
+        for (int k = 0; k < 4; ++k) B[k] = ps.data(kc, k);
+    }
+};
+}  // namespace
+
 // second_order_correction. The corrected gradient G_i(phi) = sum_j V_j (phi_j - phi_i) g_ij,
 // g_ij = C_i^-T grad_i W_ij, is exact for linear fields; for a quadratic one with Hessian A it
 // returns grad phi(x_i) + T_i : A / 2, with the moments T_i^{bcd} = sum_j V_j x_ji^b x_ji^c g_ij^d
@@ -563,21 +581,14 @@ void Engine::second_order_stress() {
     const KernelT<Shape> K(h_);
     const double sup2 = K.support() * K.support();
     const std::size_t n = ps_.owned();
-    const double* x[kDim];
-    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
-    const double* rho = ps_.data(f_rho_);
-    const double* m = ps_.data(f_mass_);
+    const CorrectedPairs g(ps_, search_->list(), f_pos_, f_rho_, f_mass_, f_kc_);
     const double* s[6] = {};
     for (int k = 0; k < kStressComponents; ++k) s[k] = ps_.data(f_stress_, k);
-    const double* B[4];
-    for (int k = 0; k < 4; ++k) B[k] = ps_.data(f_kc_, k);
-    const std::uint32_t* off = search_->list().offset.data();
-    const std::uint32_t* nbr = search_->list().index.data();
     static constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
     // Q_i^{acb} = 1/2 V_i sum_d sigma^{ad} T^{bcd}
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        const double Vi = m[i] / rho[i];
+        const double Vi = g.m[i] / g.rho[i];
         for (int a = 0; a < 2; ++a)
             for (int c = 0; c < 2; ++c)
                 for (int b = 0; b < 2; ++b) {
@@ -594,18 +605,18 @@ void Engine::second_order_stress() {
             for (int c = 0; c < 2; ++c) so_S_[4 * k + 2 * a + c] = s[kVoigt[a][c]][k];
         if (!is_dynamic(ps_.kind[k])) continue;
         double R[2][2] = {}, sg[2] = {};
-        const double Vk = m[k] / rho[k];
-        for (std::uint32_t e = off[k]; e < off[k + 1]; ++e) {
-            const std::uint32_t i = nbr[e];
+        const double Vk = g.m[k] / g.rho[k];
+        for (std::uint32_t e = g.off[k]; e < g.off[k + 1]; ++e) {
+            const std::uint32_t i = g.nbr[e];
             if (!is_dynamic(ps_.kind[i])) continue;  // the adjoint of second_order_rates' soil pairs
-            const double d0 = x[0][i] - x[0][k], d1 = x[1][i] - x[1][k], r2 = d0 * d0 + d1 * d1;
+            const double d0 = g.x[0][i] - g.x[0][k], d1 = g.x[1][i] - g.x[1][k], r2 = d0 * d0 + d1 * d1;
             if (r2 >= sup2) continue;
             const double F = K.F(std::sqrt(r2));
             // g_ik = C_i^-T grad_i W_ik, grad_i W_ik = (x_i - x_k) F
-            const double gi0 = (d0 * B[0][i] + d1 * B[2][i]) * F, gi1 = (d0 * B[1][i] + d1 * B[3][i]) * F;
+            const double gi0 = (d0 * g.B[0][i] + d1 * g.B[2][i]) * F, gi1 = (d0 * g.B[1][i] + d1 * g.B[3][i]) * F;
             // g_kj with j = i: C_k^-T grad_k W_ki, grad_k = -(x_i - x_k) F
-            const double gk0 = -(d0 * B[0][k] + d1 * B[2][k]) * F, gk1 = -(d0 * B[1][k] + d1 * B[3][k]) * F;
-            const double Vi = m[i] / rho[i];
+            const double gk0 = -(d0 * g.B[0][k] + d1 * g.B[2][k]) * F, gk1 = -(d0 * g.B[1][k] + d1 * g.B[3][k]) * F;
+            const double Vi = g.m[i] / g.rho[i];
             sg[0] += Vi * gk0, sg[1] += Vi * gk1;
             for (int a = 0; a < 2; ++a)
                 for (int c = 0; c < 2; ++c)
@@ -626,31 +637,24 @@ void Engine::second_order_rates() {
     const KernelT<Shape> K(h_);
     const double sup2 = K.support() * K.support();
     const std::size_t n = ps_.owned();
-    const double* x[kDim];
-    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
-    const double* rho = ps_.data(f_rho_);
-    const double* m = ps_.data(f_mass_);
-    const double* B[4];
-    for (int k = 0; k < 4; ++k) B[k] = ps_.data(f_kc_, k);
+    const CorrectedPairs g(ps_, search_->list(), f_pos_, f_rho_, f_mass_, f_kc_);
     double* L[4];
     for (int k = 0; k < 4; ++k) L[k] = ps_.data(f_velgrad_, k);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
         for (int k = 0; k < 4; ++k) so_L_[4 * i + k] = L[k][i];
-    const std::uint32_t* off = search_->list().offset.data();
-    const std::uint32_t* nbr = search_->list().index.data();
     static constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!is_dynamic(ps_.kind[i])) continue;
         double G[4][2] = {};  // G^b of L^a_c (index a*2+c)
-        for (std::uint32_t e = off[i]; e < off[i + 1]; ++e) {
-            const std::uint32_t j = nbr[e];
+        for (std::uint32_t e = g.off[i]; e < g.off[i + 1]; ++e) {
+            const std::uint32_t j = g.nbr[e];
             if (!is_dynamic(ps_.kind[j])) continue;
-            const double d0 = x[0][i] - x[0][j], d1 = x[1][i] - x[1][j], r2 = d0 * d0 + d1 * d1;
+            const double d0 = g.x[0][i] - g.x[0][j], d1 = g.x[1][i] - g.x[1][j], r2 = d0 * d0 + d1 * d1;
             if (r2 >= sup2) continue;
-            const double F = K.F(std::sqrt(r2)), Vj = m[j] / rho[j];
-            const double g0 = (d0 * B[0][i] + d1 * B[2][i]) * F, g1 = (d0 * B[1][i] + d1 * B[3][i]) * F;
+            const double F = K.F(std::sqrt(r2)), Vj = g.m[j] / g.rho[j];
+            const double g0 = (d0 * g.B[0][i] + d1 * g.B[2][i]) * F, g1 = (d0 * g.B[1][i] + d1 * g.B[3][i]) * F;
             for (int ac = 0; ac < 4; ++ac) {
                 const double dl = so_L_[4 * j + ac] - so_L_[4 * i + ac];
                 G[ac][0] += Vj * dl * g0, G[ac][1] += Vj * dl * g1;
