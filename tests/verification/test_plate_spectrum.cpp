@@ -34,8 +34,10 @@ Spectrum plate_spectrum(std::vector<Override> ov) {
     REQUIRE(f.good());
     std::stringstream text;
     text << f.rdbuf();
-    for (Override o : {Override{"time.dt", "1e-9"}, Override{"physics.artificial_viscosity.alpha", "0.0"},
-                       Override{"stabilisation.xsph", "0.0"}, Override{"stabilisation.artificial_stress", "\"off\""}})
+    for (Override o :
+         {Override{"time.dt", "1e-9"}, Override{"physics.artificial_viscosity.alpha", "0.0"},
+          Override{"stabilisation.xsph", "0.0"},
+          Override{"stabilisation.artificial_stress", "\"off\""}})
         ov.push_back(o);
     Case c = parse_case(text.str(), "oscillating_plate.toml", ov, reg);
     c.initial.cantilever = false;
@@ -111,7 +113,8 @@ Spectrum plate_spectrum(std::vector<Override> ov) {
         double best_share = -1;
         for (int k = 0; k < N; ++k) {
             const Eigen::VectorXcd vk = vecs.col(k);
-            const double p = std::norm(vk.dot(b.cast<std::complex<double>>())) / (vk.squaredNorm() * b.squaredNorm());
+            const double p = std::norm(vk.dot(b.cast<std::complex<double>>())) /
+                             (vk.squaredNorm() * b.squaredNorm());
             if (p > best_share) best_share = p, best = k;
             out.negative += es.eigenvalues()(k).real() < 0;
         }
@@ -146,10 +149,11 @@ TEST_CASE(
     const Spectrum s = plate_spectrum({});
     const Spectrum f = plate_spectrum({{"discretisation.second_order_correction", "false"}});
     const double err = s.period / T_eb - 1, err_f = f.period / T_eb - 1;
-    MESSAGE("period " << s.period << " s (" << 100 * err << " % on Euler-Bernoulli), share of the mode shape "
-                      << s.share << ", asymmetry " << s.asymmetry << ", negative modes " << s.negative);
-    MESSAGE("first-order correction only: " << f.period << " s (" << 100 * err_f << " %), asymmetry "
-                                            << f.asymmetry);
+    MESSAGE("period " << s.period << " s (" << 100 * err
+                      << " % on Euler-Bernoulli), share of the mode shape " << s.share
+                      << ", asymmetry " << s.asymmetry << ", negative modes " << s.negative);
+    MESSAGE("first-order correction only: " << f.period << " s (" << 100 * err_f
+                                            << " %), asymmetry " << f.asymmetry);
     CHECK(s.share > 0.95);
     CHECK(s.asymmetry < 1e-6);
     CHECK(f.asymmetry < 1e-6);

@@ -21,10 +21,11 @@ namespace {
 using namespace seisph;
 
 class Clamp final : public Boundary {
-public:
+  public:
     explicit Clamp(const ParamValues& p) : lo_(p.reals("min")), hi_(p.reals("max")) {
         for (int d = 0; d < kDim; ++d)
-            if (!(hi_[d] > lo_[d])) throw InputError("clamp: max must exceed min in every coordinate");
+            if (!(hi_[d] > lo_[d]))
+                throw InputError("clamp: max must exceed min in every coordinate");
     }
 
     unsigned phases() const override { return kPhaseAfterKick | kPhasePostIntegration; }
@@ -43,13 +44,13 @@ public:
         }
         if (n == 0) {
             std::ostringstream os;
-            os << "clamp: no soil particle lies in the box [" << lo_[0] << ", " << hi_[0] << "] x [" << lo_[1]
-               << ", " << hi_[1] << "]; the clamp holds soil that a body puts there";
+            os << "clamp: no soil particle lies in the box [" << lo_[0] << ", " << hi_[0] << "] x ["
+               << lo_[1] << ", " << hi_[1] << "]; the clamp holds soil that a body puts there";
             throw InputError(os.str());
         }
         std::ostringstream os;
-        os << "clamp: " << n << " soil particles held in [" << lo_[0] << ", " << hi_[0] << "] x [" << lo_[1] << ", "
-           << hi_[1] << "], stress from their own strain";
+        os << "clamp: " << n << " soil particles held in [" << lo_[0] << ", " << hi_[0] << "] x ["
+           << lo_[1] << ", " << hi_[1] << "], stress from their own strain";
         describe_ = os.str();
     }
 
@@ -60,10 +61,11 @@ public:
     void post_integration(const BoundaryStep& st) override { hold(st, true); }
     std::string describe() const override { return describe_; }
 
-private:
+  private:
     static void hold(const BoundaryStep& st, bool position) {
         ParticleStore& ps = st.store;
-        const FieldId fv = ps.require(field::vel), fx = ps.require(field::pos), f0 = ps.require(field::pos0);
+        const FieldId fv = ps.require(field::vel), fx = ps.require(field::pos),
+                      f0 = ps.require(field::pos0);
         for (std::uint32_t i : st.own)
             for (int d = 0; d < kDim; ++d) {
                 ps.data(fv, d)[i] = 0.0;
@@ -78,9 +80,12 @@ private:
 }  // namespace
 
 SEISPH_PLUGIN(registry) {
-    registry.add_boundary(
-        "clamp", "soil particles in a box held in place, stressed by their own strain (a cantilever's clamp)",
-        {reals_param("min", "m", std::nullopt, kDim, "lower-left corner of the box of soil to hold"),
-         reals_param("max", "m", std::nullopt, kDim, "upper-right corner of the box of soil to hold")},
-        [](const ParamValues& p) { return std::make_unique<Clamp>(p); });
+    registry.add_boundary("clamp",
+                          "soil particles in a box held in place, stressed by their own strain (a "
+                          "cantilever's clamp)",
+                          {reals_param("min", "m", std::nullopt, kDim,
+                                       "lower-left corner of the box of soil to hold"),
+                           reals_param("max", "m", std::nullopt, kDim,
+                                       "upper-right corner of the box of soil to hold")},
+                          [](const ParamValues& p) { return std::make_unique<Clamp>(p); });
 }

@@ -18,7 +18,8 @@ ParamValues clamp_params(std::vector<double> lo, std::vector<double> hi) {
 }
 }  // namespace
 
-TEST_CASE("clamp adopts the soil in its box, holds it at rest where it started, and leaves the rest") {
+TEST_CASE(
+    "clamp adopts the soil in its box, holds it at rest where it started, and leaves the rest") {
     Registry r;
     test::use_build_plugins(r);
     auto clamp = r.make_boundary("clamp", clamp_params({-0.3, -1.0}, {0.0, 1.0}));
@@ -30,15 +31,19 @@ TEST_CASE("clamp adopts the soil in its box, holds it at rest where it started, 
     clamp->bind(ps);
     const double dx = 0.1;
     for (int j = 0; j < 4; ++j)  // a 1.0 x 0.4 strip from x = -0.3: 3 columns inside the box
-        for (int i = 0; i < 10; ++i) add_boundary_particle(ps, Kind::soil, 0, {-0.3 + (i + 0.5) * dx, (j + 0.5) * dx}, 1000, dx);
-    const FieldId fx = ps.require(field::pos), f0 = ps.require(field::pos0), fv = ps.require(field::vel);
+        for (int i = 0; i < 10; ++i)
+            add_boundary_particle(ps, Kind::soil, 0, {-0.3 + (i + 0.5) * dx, (j + 0.5) * dx}, 1000,
+                                  dx);
+    const FieldId fx = ps.require(field::pos), f0 = ps.require(field::pos0),
+                  fv = ps.require(field::vel);
     for (std::size_t i = 0; i < ps.size(); ++i)
-        for (int d = 0; d < kDim; ++d) ps.data(f0, d)[i] = ps.data(fx, d)[i], ps.data(fv, d)[i] = 0.5;
+        for (int d = 0; d < kDim; ++d)
+            ps.data(f0, d)[i] = ps.data(fx, d)[i], ps.data(fv, d)[i] = 0.5;
     const std::size_t before = ps.size();
     BodyInfo body{"strip", {-0.3, 0}, {0.7, 0.4}, 1000, 0, {}, {}, {}};
     SceneInfo scene{dx, 0.13, 0.26, {0, 0}, std::span<const BodyInfo>(&body, 1)};
     clamp->generate(ps, scene, 7);
-    CHECK(ps.size() == before);  // no particles of its own
+    CHECK(ps.size() == before);     // no particles of its own
     NeighbourSearch ns(0.26, 0.0);  // (sorts the store by cell)
     ns.rebuild(ps);
     std::vector<std::uint32_t> own;
@@ -80,5 +85,6 @@ TEST_CASE("clamp: a box without soil, or an inverted one, is an input error") {
     add_boundary_particle(ps, Kind::soil, 0, {0.05, 0.05}, 1000, 0.1);
     BodyInfo body{"b", {0, 0}, {0.1, 0.1}, 1000, 0, {}, {}, {}};
     SceneInfo scene{0.1, 0.13, 0.26, {0, 0}, std::span<const BodyInfo>(&body, 1)};
-    CHECK_THROWS_WITH_AS(clamp->generate(ps, scene, 1), doctest::Contains("no soil particle"), InputError);
+    CHECK_THROWS_WITH_AS(clamp->generate(ps, scene, 1), doctest::Contains("no soil particle"),
+                         InputError);
 }
