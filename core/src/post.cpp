@@ -1475,19 +1475,27 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
     }
     const bool shaken = !base.t.empty();
     if (!monitors.empty()) {
+        // The component the monitors move most in: horizontal for a shaken slope, vertical for
+        // a cantilever or a settling column.
+        double peak[2] = {0, 0};
+        for (const auto& m : monitors)
+            for (std::size_t k = 0; k < m.t.size(); ++k)
+                peak[0] = std::max(peak[0], std::abs(m.vx[k])), peak[1] = std::max(peak[1], std::abs(m.vy[k]));
+        const bool vertical = peak[1] > peak[0];
         std::vector<std::pair<std::string, std::vector<plot::Series>>> panels(3);
-        panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s2)";
+        if (vertical) panels[0].first = "uy (m)", panels[1].first = "vy (m/s)", panels[2].first = "ay (m/s2)";
+        else panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s2)";
         std::vector<const MonitorSeries*> all;
         for (const auto& m : monitors) all.push_back(&m);
         if (shaken) all.push_back(&base);
         for (const MonitorSeries* mp : all) {
             const MonitorSeries& m = *mp;
-            panels[0].second.push_back({m.name, m.t, m.ux});
-            panels[1].second.push_back({m.name, m.t, m.vx});
-            panels[2].second.push_back({m.name, m.t, m.ax});
+            panels[0].second.push_back({m.name, m.t, vertical ? m.uy : m.ux});
+            panels[1].second.push_back({m.name, m.t, vertical ? m.vy : m.vx});
+            panels[2].second.push_back({m.name, m.t, vertical ? m.ay : m.ax});
         }
         plot::LineSpec ls;
-        ls.title = c.name + ": monitor time histories (horizontal)";
+        ls.title = c.name + ": monitor time histories (" + (vertical ? "vertical" : "horizontal") + ")";
         ls.x_label = "time (s)";
         ls.height = 900;
         plot::panels_png((dir / "monitors.png").string(), panels, ls);
