@@ -194,9 +194,10 @@ std::vector<double> nice_ticks(double lo, double hi, int max_ticks) {
         step = kMult[k % 3] * mag * std::pow(10.0, k / 3);
         const double n = std::floor(hi / step + kEps) - std::ceil(lo / step - kEps) + 1;
         if (n <= max_ticks) {
-            // A step jump can overshoot to zero ticks on awkward ranges; one tick too many
-            // is the better failure.
-            if (n < 1 && prev_step > 0) step = prev_step;
+            // A step jump can overshoot to one tick or none on awkward ranges (+-0.04 with
+            // four ticks: 0.02 gives five, 0.05 only the zero), which shows no scale; one tick
+            // too many is the better failure.
+            if (n < 2 && prev_step > 0) step = prev_step;
             break;
         }
         prev_step = step;

@@ -134,6 +134,8 @@ TEST_CASE("nice_ticks") {
     for (std::size_t i = 1; i < t.size(); ++i)
         CHECK(t[i] - t[0] == doctest::Approx(i * (t[1] - t[0])));
     CHECK(plot::nice_ticks(3, 3) == std::vector<double>{3});
+    // +-0.04 with four ticks: not the zero alone (the plate's vx panel showed no scale)
+    CHECK(plot::nice_ticks(-0.0405, 0.0398, 4) == std::vector<double>{-0.04, -0.02, 0, 0.02});
     CHECK(plot::nice_ticks(0, std::nan("")).empty());
     CHECK(plot::nice_ticks(0, std::numeric_limits<double>::infinity()).empty());
     // Degenerate spans terminate and stay finite.
