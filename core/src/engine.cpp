@@ -558,6 +558,8 @@ struct CorrectedPairs {
         for (int k = 0; k < 4; ++k) B[k] = ps.data(kc, k);
     }
 };
+// Index of the symmetric pair (b, c) in the moments T (xx, xy, yy), as correction_matrices stores them.
+constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
 }  // namespace
 
 // second_order_correction. The corrected gradient G_i(phi) = sum_j V_j (phi_j - phi_i) g_ij,
@@ -584,18 +586,16 @@ void Engine::second_order_stress() {
     const CorrectedPairs g(ps_, search_->list(), f_pos_, f_rho_, f_mass_, f_kc_);
     const double* s[6] = {};
     for (int k = 0; k < kStressComponents; ++k) s[k] = ps_.data(f_stress_, k);
-    static constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
     // Q_i^{acb} = 1/2 V_i sum_d sigma^{ad} T^{bcd}
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        const double Vi = g.m[i] / g.rho[i];
+        const double half_Vi = is_dynamic(ps_.kind[i]) ? 0.5 * g.m[i] / g.rho[i] : 0.0;  // soil only
         for (int a = 0; a < 2; ++a)
             for (int c = 0; c < 2; ++c)
                 for (int b = 0; b < 2; ++b) {
                     double q = 0;
-                    if (is_dynamic(ps_.kind[i]))
-                        for (int d = 0; d < 2; ++d) q += s[kVoigt[a][d]][i] * so_T_[6 * i + 2 * bcx[b][c] + d];
-                    so_Q_[8 * i + 4 * a + 2 * c + b] = 0.5 * Vi * q;
+                    for (int d = 0; d < 2; ++d) q += s[kVoigt[a][d]][i] * so_T_[6 * i + 2 * bcx[b][c] + d];
+                    so_Q_[8 * i + 4 * a + 2 * c + b] = half_Vi * q;
                 }
     }
     // R_k^{ac} = V_k sum_i sum_b Q_i^{acb} g_ik^b - sum_b Q_k^{acb} sum_j V_j g_kj^b
@@ -643,7 +643,6 @@ void Engine::second_order_rates() {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
         for (int k = 0; k < 4; ++k) so_L_[4 * i + k] = L[k][i];
-    static constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!is_dynamic(ps_.kind[i])) continue;
