@@ -8,7 +8,8 @@
 
 namespace seisph {
 
-TableReader::TableReader(const toml::table* in, std::string path, toml::table* out, std::string source)
+TableReader::TableReader(const toml::table* in, std::string path, toml::table* out,
+                         std::string source)
     : in_(in), path_(std::move(path)), out_(out), source_(std::move(source)) {}
 
 std::string TableReader::where(const std::string& key) const {
@@ -16,8 +17,10 @@ std::string TableReader::where(const std::string& key) const {
     const toml::node* n = node(key);
     if (!n && in_) n = in_;
     if (n && n->source().begin.line > 0)
-        w.append(":").append(std::to_string(n->source().begin.line)).append(":").append(
-            std::to_string(n->source().begin.column));
+        w.append(":")
+            .append(std::to_string(n->source().begin.line))
+            .append(":")
+            .append(std::to_string(n->source().begin.column));
     return w;
 }
 
@@ -44,9 +47,12 @@ std::optional<ParamValue> to_param_value(const toml::node& n) {
         }
         std::vector<double> d;
         for (const auto& e : *a) {
-            if (auto i = e.as_integer()) d.push_back(static_cast<double>(i->get()));
-            else if (auto f = e.as_floating_point()) d.push_back(f->get());
-            else return std::nullopt;
+            if (auto i = e.as_integer())
+                d.push_back(static_cast<double>(i->get()));
+            else if (auto f = e.as_floating_point())
+                d.push_back(f->get());
+            else
+                return std::nullopt;
         }
         return d;
     }
@@ -57,7 +63,8 @@ void insert_value(toml::table& t, const std::string& key, const ParamValue& v) {
     std::visit(
         [&](const auto& x) {
             using T = std::decay_t<decltype(x)>;
-            if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::vector<std::string>>) {
+            if constexpr (std::is_same_v<T, std::vector<double>> ||
+                          std::is_same_v<T, std::vector<std::string>>) {
                 toml::array a;
                 for (const auto& e : x) a.push_back(e);
                 t.insert_or_assign(key, std::move(a));
@@ -70,14 +77,32 @@ void insert_value(toml::table& t, const std::string& key, const ParamValue& v) {
         v);
 }
 
+std::string TableReader::misspelling_hint(const std::string& key) const {
+    // A required key that is absent is most often misspelt: name the key of this table that
+    // looks like it (a key that is itself read elsewhere is no typo, but all keys are still
+    // unread here, so the closest one by edit distance is the candidate).
+    if (!in_) return "";
+    std::vector<std::string> present;
+    for (const auto& [k, n] : *in_) present.emplace_back(k.str());
+    const std::string near = nearest_name(key, present);
+    if (near.empty() || near == key) return "";
+    std::string hint = " (is '" + near + "'";
+    if (const toml::node* n = in_->get(near); n && n->source().begin.line > 0)
+        hint += " on line " + std::to_string(n->source().begin.line);
+    return hint + " a misspelling of it?)";
+}
+
 ParamValue TableReader::value(const ParamSpec& spec) {
     known_.push_back(spec.name);
     const toml::node* n = node(spec.name);
     ParamValue v;
     if (!n) {
-        if (!spec.fallback)
-            fail(spec.name, std::string("missing required ") + param_type_name(spec.type) +
-                                (spec.unit.empty() ? "" : " (" + spec.unit + ")") + ": " + spec.doc);
+        if (!spec.fallback) {
+            std::string msg = std::string("missing required ") + param_type_name(spec.type) +
+                              (spec.unit.empty() ? "" : " (" + spec.unit + ")") + ": " + spec.doc;
+            msg += misspelling_hint(spec.name);
+            fail(spec.name, msg);
+        }
         v = *spec.fallback;
     } else {
         auto pv = to_param_value(*n);
@@ -85,7 +110,8 @@ ParamValue TableReader::value(const ParamSpec& spec) {
         v = *pv;
         // An empty TOML array has no element type: take it as the declared list type.
         if (spec.type == ParamType::string_list)
-            if (auto* e = std::get_if<std::vector<double>>(&v); e && e->empty()) v = std::vector<std::string>{};
+            if (auto* e = std::get_if<std::vector<double>>(&v); e && e->empty())
+                v = std::vector<std::string>{};
         // Integers are acceptable where reals are declared; reals where integers are not.
         if (spec.type == ParamType::real)
             if (auto* i = std::get_if<long long>(&v)) v = static_cast<double>(*i);
@@ -114,7 +140,7 @@ Vec TableReader::vec(const ParamSpec& spec) {
 TableReader TableReader::table(const std::string& key, bool required) {
     known_.push_back(key);
     const toml::node* n = node(key);
-    if (!n && required) fail(key, "missing required table");
+    if (!n && required) fail(key, "missing required table" + misspelling_hint(key));
     if (n && !n->is_table()) fail(key, "expected a table");
     toml::table* out = nullptr;
     if (out_) {
@@ -152,7 +178,8 @@ void TableReader::finish(const std::vector<std::string>& extra_valid) {
         for (const auto& v : valid) ok = ok || v == key;
         if (ok) continue;
         std::string msg = "unknown key";
-        if (auto near = nearest_name(key, valid); !near.empty()) msg += " (did you mean '" + near + "'?)";
+        if (auto near = nearest_name(key, valid); !near.empty())
+            msg += " (did you mean '" + near + "'?)";
         msg += "; valid keys here: ";
         for (std::size_t i = 0; i < valid.size(); ++i) msg += (i ? ", " : "") + valid[i];
         fail(key, msg);

@@ -3,9 +3,10 @@
 // one). Errors carry the key's full path and the source line.
 #pragma once
 
+#include <toml++/toml.h>
+
 #include <optional>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "seisph/params.hpp"
@@ -14,11 +15,13 @@
 namespace seisph {
 
 class TableReader {
-public:
+  public:
     TableReader(const toml::table* in, std::string path, toml::table* out, std::string source);
 
     const std::string& path() const { return path_; }
-    std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+    std::string key_path(const std::string& key) const {
+        return path_.empty() ? key : path_ + "." + key;
+    }
     bool has(const std::string& key) const { return in_ && in_->contains(key); }
     const toml::node* node(const std::string& key) const { return in_ ? in_->get(key) : nullptr; }
 
@@ -28,7 +31,9 @@ public:
     std::string string(const ParamSpec& spec) { return std::get<std::string>(value(spec)); }
     bool boolean(const ParamSpec& spec) { return std::get<bool>(value(spec)); }
     long long integer(const ParamSpec& spec) { return std::get<long long>(value(spec)); }
-    std::vector<double> reals(const ParamSpec& spec) { return std::get<std::vector<double>>(value(spec)); }
+    std::vector<double> reals(const ParamSpec& spec) {
+        return std::get<std::vector<double>>(value(spec));
+    }
     Vec vec(const ParamSpec& spec);
 
     /// A sub-table (absent = empty); its reader shares this one's bookkeeping rules.
@@ -46,7 +51,10 @@ public:
     static double as_real(const ParamValue& v);
     std::string where(const std::string& key) const;
 
-private:
+  private:
+    /// " (is 'KEY2' on line N a misspelling of it?)" for the key of this table nearest to key.
+    std::string misspelling_hint(const std::string& key) const;
+
     const toml::table* in_;
     std::string path_;
     toml::table* out_;
