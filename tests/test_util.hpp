@@ -2,14 +2,14 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
-#include <stdexcept>
 #include <fstream>
-#include <unistd.h>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "seisph/case.hpp"
@@ -17,10 +17,14 @@
 
 namespace seisph::test {
 
-inline std::filesystem::path source_dir() { return SEISPH_SOURCE_DIR; }
+inline std::filesystem::path source_dir() {
+    return SEISPH_SOURCE_DIR;
+}
 
 /// A registry that finds the plugins of this build tree.
-inline void use_build_plugins(Registry& r) { r.set_search_path({SEISPH_PLUGIN_DIR}); }
+inline void use_build_plugins(Registry& r) {
+    r.set_search_path({SEISPH_PLUGIN_DIR});
+}
 
 inline std::string read_file(const std::filesystem::path& p) {
     std::ifstream in(p);
@@ -31,7 +35,8 @@ inline std::string read_file(const std::filesystem::path& p) {
 
 /// A fresh empty directory under the system temp dir.
 inline std::filesystem::path temp_dir(const std::string& name) {
-    auto d = std::filesystem::temp_directory_path() / ("seisph-test-" + name + "-" + std::to_string(::getpid()));
+    auto d = std::filesystem::temp_directory_path() /
+             ("seisph-test-" + name + "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;

@@ -34,8 +34,9 @@ struct Registrar {
 #define SEISPH_CLI_CONCAT2(a, b) a##b
 #define SEISPH_CLI_CONCAT(a, b) SEISPH_CLI_CONCAT2(a, b)
 /// SEISPH_COMMAND("name", order, "usage line", function)
-#define SEISPH_COMMAND(name, order, usage_text, fn) \
-    static const ::seisph::cli::Registrar SEISPH_CLI_CONCAT(seisph_cmd_, __LINE__)({name, usage_text, order, fn})
+#define SEISPH_COMMAND(name, order, usage_text, fn)          \
+    static const ::seisph::cli::Registrar SEISPH_CLI_CONCAT( \
+        seisph_cmd_, __LINE__)({name, usage_text, order, fn})
 
 /// --set KEY=VALUE strings into overrides (InputError on a malformed one).
 std::vector<Override> parse_overrides(const std::vector<std::string>& sets);

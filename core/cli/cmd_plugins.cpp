@@ -22,8 +22,10 @@ void print_param(std::ostream& os, const ParamSpec& p) {
     os << "  " << p.name << " (" << param_type_name(p.type);
     if (!p.unit.empty() && p.unit != "-") os << ", " << p.unit;
     os << ")";
-    if (p.fallback) os << " default " << format_value(*p.fallback);
-    else os << " required";
+    if (p.fallback)
+        os << " default " << format_value(*p.fallback);
+    else
+        os << " required";
     if (auto r = p.range_text(); !r.empty()) os << ", range " << r;
     if (!p.choices.empty()) {
         os << ", one of";
@@ -37,8 +39,9 @@ int cmd_plugins(const std::vector<std::string>& args) {
     bool json = false;
     std::vector<std::string> paths;
     po::options_description opts("plugins");
-    opts.add_options()("describe", po::value(&describe), "plugin name")("json", po::bool_switch(&json), "JSON")(
-        "plugin-path", po::value(&paths)->composing(), "plugin directory");
+    opts.add_options()("describe", po::value(&describe), "plugin name")(
+        "json", po::bool_switch(&json), "JSON")("plugin-path", po::value(&paths)->composing(),
+                                                "plugin directory");
     po::positional_options_description pos;
     parse(args, opts, pos);
     Registry registry;
@@ -87,6 +90,7 @@ int cmd_plugins(const std::vector<std::string>& args) {
 }
 
 }  // namespace
-SEISPH_COMMAND("plugins", 30, "plugins [--describe NAME] [--json]     installed plugins and their parameters",
+SEISPH_COMMAND("plugins", 30,
+               "plugins [--describe NAME] [--json]     installed plugins and their parameters",
                cmd_plugins);
 }  // namespace seisph::cli

@@ -211,7 +211,8 @@ int cmd_run(const std::vector<std::string>& args) {
     } catch (const NumericalError& e) {
         writer.finish(engine, "unstable", e.what());
         std::cerr << "seisph: numerical failure: " << e.what() << "\n"
-                  << "seisph: the last good state is in " << dir.string() << " (summary.json status \"unstable\")\n";
+                  << "seisph: the last good state is in " << dir.string()
+                  << " (summary.json status \"unstable\")\n";
         return kExitNumerical;
     }
     if (end == RunEnd::interrupted) {
@@ -229,9 +230,10 @@ int cmd_run(const std::vector<std::string>& args) {
     }
     const Json summary = writer.finish(engine, "ok", "");
     const RunStats& st = engine.stats();
-    std::cout << "seisph: " << cs.name << " done: " << st.steps << " steps, " << st.sim_time << " s simulated in "
-              << st.wall_s << " s wall, "
-              << (st.wall_s > 0 ? engine.particles().size() * double(st.steps) / st.wall_s / 1e6 : 0.0)
+    std::cout << "seisph: " << cs.name << " done: " << st.steps << " steps, " << st.sim_time
+              << " s simulated in " << st.wall_s << " s wall, "
+              << (st.wall_s > 0 ? engine.particles().size() * double(st.steps) / st.wall_s / 1e6
+                                : 0.0)
               << " M particle-steps/s on " << omp_get_max_threads() << " threads\n";
     for (const auto& r : engine.stage_reports())
         if (r.stopped_at_rest)

@@ -16,7 +16,8 @@ std::vector<Command>& commands() {
 Registrar::Registrar(Command c) {
     auto& list = commands();
     list.push_back(std::move(c));
-    std::stable_sort(list.begin(), list.end(), [](const Command& a, const Command& b) { return a.order < b.order; });
+    std::stable_sort(list.begin(), list.end(),
+                     [](const Command& a, const Command& b) { return a.order < b.order; });
 }
 
 std::string usage() {
@@ -25,12 +26,15 @@ std::string usage() {
         std::size_t start = 0;
         while (start < c.usage.size()) {
             const auto end = c.usage.find('\n', start);
-            u += "  " + c.usage.substr(start, end == std::string::npos ? std::string::npos : end - start) + "\n";
+            u += "  " +
+                 c.usage.substr(start, end == std::string::npos ? std::string::npos : end - start) +
+                 "\n";
             if (end == std::string::npos) break;
             start = end + 1;
         }
     }
-    u += "exit codes: 0 done, 1 other error, 2 bad input, 3 numerical failure, 130/143 interrupted (SIGINT/SIGTERM; --resume continues)\n";
+    u += "exit codes: 0 done, 1 other error, 2 bad input, 3 numerical failure, 130/143 interrupted "
+         "(SIGINT/SIGTERM; --resume continues)\n";
     return u;
 }
 
@@ -39,7 +43,8 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
     for (const auto& s : sets) {
         const auto eq = s.find('=');
         if (eq == std::string::npos || eq == 0)
-            throw InputError("--set " + s + ": expected KEY=VALUE, e.g. --set discretisation.spacing=0.02");
+            throw InputError("--set " + s +
+                             ": expected KEY=VALUE, e.g. --set discretisation.spacing=0.02");
         out.push_back({s.substr(0, eq), s.substr(eq + 1)});
     }
     return out;
@@ -58,7 +63,8 @@ po::variables_map parse(const std::vector<std::string>& args, po::options_descri
 }
 
 void set_threads(int n) {
-    if (n < 0) throw InputError("--threads " + std::to_string(n) + ": must be >= 1 (0 = all cores)");
+    if (n < 0)
+        throw InputError("--threads " + std::to_string(n) + ": must be >= 1 (0 = all cores)");
     if (n > 0) omp_set_num_threads(n);
 }
 

@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "cli.hpp"
-#include "seisph/params.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/params.hpp"
 #include "seisph/plugin.hpp"
 
 using namespace seisph;
@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
             names.push_back(c.name);
         }
         std::string msg = "unknown command '" + cmd + "'";
-        if (auto near = nearest_name(cmd, names); !near.empty()) msg += " (did you mean '" + near + "'?)";
+        if (auto near = nearest_name(cmd, names); !near.empty())
+            msg += " (did you mean '" + near + "'?)";
         throw InputError(msg + "\n" + cli::usage());
     } catch (const InputError& e) {
         std::cerr << "seisph: error: " << e.what() << "\n";

@@ -716,7 +716,8 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
                 j["inside_band"] = me.value >= kBuiRunoutLo && me.value <= kBuiRunoutHi;
                 // the deposit fronts at fixed thicknesses, which unlike runout_m do not move
                 // with the spacing (the case's [post] front_thickness)
-                if (const Json* f = r.summary.find("front_at_thickness_m")) j["front_at_thickness_m"] = *f;
+                if (const Json* f = r.summary.find("front_at_thickness_m"))
+                    j["front_at_thickness_m"] = *f;
             }
             if (ac.key == "geostatic")
                 for (const char* k : {"sxx_l2_error", "syy_l2_error", "szz_l2_error"})

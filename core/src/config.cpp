@@ -4,9 +4,9 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <numbers>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -29,7 +29,8 @@ namespace {
 
 // ---- overrides: --set a.b[2].c=VALUE ------------------------------------------------------
 
-toml::node* navigate(toml::table& root, const std::string& key, std::string& last, toml::table*& parent) {
+toml::node* navigate(toml::table& root, const std::string& key, std::string& last,
+                     toml::table*& parent) {
     std::vector<std::string> parts;
     std::stringstream ss(key);
     std::string p;
@@ -49,7 +50,8 @@ toml::node* navigate(toml::table& root, const std::string& key, std::string& las
             index_text = m[2];  // before name changes: m points into it
             name = m[1];
             // More than 9 digits is past any array (and past what stoi converts): "no element".
-            index = index_text.length() > 9 ? std::numeric_limits<int>::max() : std::stoi(index_text);
+            index =
+                index_text.length() > 9 ? std::numeric_limits<int>::max() : std::stoi(index_text);
         }
         const bool leaf = i + 1 == parts.size();
         if (leaf && index < 0) {
@@ -61,7 +63,8 @@ toml::node* navigate(toml::table& root, const std::string& key, std::string& las
         if (index >= 0) {
             auto* arr = n ? n->as_array() : nullptr;
             if (!arr || index >= static_cast<int>(arr->size()))
-                throw InputError("--set " + key + ": '" + name + "' has no element [" + index_text + "]");
+                throw InputError("--set " + key + ": '" + name + "' has no element [" + index_text +
+                                 "]");
             n = arr->get(index);
             if (leaf) throw InputError("--set " + key + ": cannot replace a whole array element");
         } else if (!n) {
@@ -96,15 +99,18 @@ ParamSpec positive(std::string name, std::string unit, std::optional<double> def
 
 void read_discretisation(TableReader r, Case& c) {
     c.dx = r.real(positive("spacing", "m", std::nullopt, "initial particle spacing dx"));
-    c.h_factor = r.real(real_param("h_factor", "-", 1.2, "smoothing length h = h_factor * spacing").range(1.0, 2.0));
-    c.kernel = kernel_from_name(r.string(string_param("kernel", "cubic_spline", {"cubic_spline", "wendland_c2"},
-                                                      "smoothing kernel")));
-    c.skin_factor = r.real(real_param("skin", "-", 0.1, "Verlet skin of the neighbour lists, as a fraction of h")
-                               .range(0.0, 1.0));
-    c.gradient_correction = r.boolean(bool_param(
-        "gradient_correction", true,
-        "velocity gradient with the corrected kernel gradient (exact for linear fields at free surfaces); "
-        "false = the paper's plain SPH sum"));
+    c.h_factor = r.real(real_param("h_factor", "-", 1.2, "smoothing length h = h_factor * spacing")
+                            .range(1.0, 2.0));
+    c.kernel = kernel_from_name(r.string(string_param(
+        "kernel", "cubic_spline", {"cubic_spline", "wendland_c2"}, "smoothing kernel")));
+    c.skin_factor = r.real(
+        real_param("skin", "-", 0.1, "Verlet skin of the neighbour lists, as a fraction of h")
+            .range(0.0, 1.0));
+    c.gradient_correction =
+        r.boolean(bool_param("gradient_correction", true,
+                             "velocity gradient with the corrected kernel gradient (exact for "
+                             "linear fields at free surfaces); "
+                             "false = the paper's plain SPH sum"));
     c.momentum_correction = r.boolean(
         bool_param("momentum_correction", false,
                    "stress term of the momentum equation with the corrected kernel gradient, "
@@ -113,21 +119,26 @@ void read_discretisation(TableReader r, Case& c) {
                    "free-surface rows then feel the stress gradient the velocity gradient measures "
                    "(bending)"));
     if (c.momentum_correction && !c.gradient_correction)
-        c.warnings.push_back(r.where("momentum_correction") + ": " + r.key_path("momentum_correction") +
-                             " = true with " + r.key_path("gradient_correction") +
-                             " = false: the corrected momentum term is the adjoint of the corrected velocity "
-                             "gradient only, so with the plain gradient the forces' power is not the stress "
-                             "power at free surfaces; set both to true (or both to false, the paper's plain SPH)");
+        c.warnings.push_back(
+            r.where("momentum_correction") + ": " + r.key_path("momentum_correction") +
+            " = true with " + r.key_path("gradient_correction") +
+            " = false: the corrected momentum term is the adjoint of the corrected velocity "
+            "gradient only, so with the plain gradient the forces' power is not the stress "
+            "power at free surfaces; set both to true (or both to false, the paper's plain SPH)");
     c.second_order_correction = r.boolean(bool_param(
         "second_order_correction", false,
-        "subtract the corrected gradient's second-order bias, L - T : grad L / 2 with T = sum_j V_j (x_j - x_i)^2 "
-        "C_i^-T grad W_ij (zero in a regular bulk; at a free surface the first-order gradient is that of a point "
+        "subtract the corrected gradient's second-order bias, L - T : grad L / 2 with T = sum_j "
+        "V_j (x_j - x_i)^2 "
+        "C_i^-T grad W_ij (zero in a regular bulk; at a free surface the first-order gradient is "
+        "that of a point "
         "about 0.3 dx inside), with its adjoint in the momentum term; costs two more pair passes"));
     if (c.second_order_correction && !c.momentum_correction)
-        r.fail("second_order_correction",
-               "true needs " + r.key_path("momentum_correction") +
-                   " = true: its adjoint, which keeps the stiffness symmetric, is part of the corrected momentum term");
-    c.jitter = r.real(real_param("jitter", "-", 0.0, "random initial position offsets, fraction of spacing").range(0, 0.2));
+        r.fail("second_order_correction", "true needs " + r.key_path("momentum_correction") +
+                                              " = true: its adjoint, which keeps the stiffness "
+                                              "symmetric, is part of the corrected momentum term");
+    c.jitter = r.real(
+        real_param("jitter", "-", 0.0, "random initial position offsets, fraction of spacing")
+            .range(0, 0.2));
     c.jitter_seed = r.integer(int_param("jitter_seed", 1, "seed of the jitter").range(0, 1e15));
     r.finish();
 }
@@ -138,17 +149,23 @@ void read_physics(TableReader r, Case& c) {
     c.gravity = r.vec(reals_param("gravity", "m/s^2", std::vector<double>(g.begin(), g.end()), kDim,
                                   "gravitational acceleration"));
     auto av = r.table("artificial_viscosity");
-    c.av_alpha = av.real(real_param("alpha", "-", 0.1, "Monaghan artificial viscosity, linear term").range(0, 10));
-    c.av_beta = av.real(real_param("beta", "-", 0.0, "Monaghan artificial viscosity, quadratic term").range(0, 10));
+    c.av_alpha = av.real(
+        real_param("alpha", "-", 0.1, "Monaghan artificial viscosity, linear term").range(0, 10));
+    c.av_beta = av.real(
+        real_param("beta", "-", 0.0, "Monaghan artificial viscosity, quadratic term").range(0, 10));
     av.finish();
     r.finish();
 }
 
 void read_time(TableReader r, Case& c) {
     c.cfl = r.real(real_param("cfl", "-", 0.2, "dt <= cfl * h / (c_p + |v|max)").range(0, 1, true));
-    c.force_cfl = r.real(real_param("force_cfl", "-", 0.25, "dt <= force_cfl * sqrt(h / |a|max)").range(0, 1, true));
-    if (r.has("dt")) c.fixed_dt = r.real(positive("dt", "s", std::nullopt, "fixed time step (checked against the stable limit)"));
-    else r.accept("dt");
+    c.force_cfl = r.real(
+        real_param("force_cfl", "-", 0.25, "dt <= force_cfl * sqrt(h / |a|max)").range(0, 1, true));
+    if (r.has("dt"))
+        c.fixed_dt = r.real(positive("dt", "s", std::nullopt,
+                                     "fixed time step (checked against the stable limit)"));
+    else
+        r.accept("dt");
     r.finish();
 }
 
@@ -163,10 +180,12 @@ std::vector<Vec> read_polygon(TableReader& r, const std::string& key) {
         auto v = to_param_value(*arr->get(i));
         auto* d = v ? std::get_if<std::vector<double>>(&*v) : nullptr;
         if (!d || d->size() != static_cast<std::size_t>(kDim))
-            r.fail(key, "vertex " + std::to_string(i) + " is not an array of " + std::to_string(kDim) + " numbers");
+            r.fail(key, "vertex " + std::to_string(i) + " is not an array of " +
+                            std::to_string(kDim) + " numbers");
         Vec p{};
         for (int k = 0; k < kDim; ++k) {
-            if (!std::isfinite((*d)[k])) r.fail(key, "vertex " + std::to_string(i) + " is not finite");
+            if (!std::isfinite((*d)[k]))
+                r.fail(key, "vertex " + std::to_string(i) + " is not finite");
             p[k] = (*d)[k];
         }
         poly.push_back(p);
@@ -206,17 +225,26 @@ std::string shortest_floats(const std::string& in) {
             continue;
         }
         const bool value_position =
-            prev == '=' || prev == ',' || (prev == '[' && (before_bracket == '=' || before_bracket == ',' || before_bracket == '['));
-        if (value_position && (std::isdigit(static_cast<unsigned char>(ch)) || ch == '-' || ch == '+')) {
+            prev == '=' || prev == ',' ||
+            (prev == '[' &&
+             (before_bracket == '=' || before_bracket == ',' || before_bracket == '['));
+        if (value_position &&
+            (std::isdigit(static_cast<unsigned char>(ch)) || ch == '-' || ch == '+')) {
             std::size_t e = i;
-            while (e < in.size() && std::string_view("0123456789+-.eE_").find(in[e]) != std::string_view::npos) ++e;
+            while (e < in.size() &&
+                   std::string_view("0123456789+-.eE_").find(in[e]) != std::string_view::npos)
+                ++e;
             const std::string tok = in.substr(i, e - i);
             double v = 0;
-            const auto [ptr, ec] = std::from_chars(tok.data() + (tok[0] == '+'), tok.data() + tok.size(), v);
-            if (tok.find_first_of(".eE") != std::string::npos && ec == std::errc() && ptr == tok.data() + tok.size()) {
+            const auto [ptr, ec] =
+                std::from_chars(tok.data() + (tok[0] == '+'), tok.data() + tok.size(), v);
+            if (tok.find_first_of(".eE") != std::string::npos && ec == std::errc() &&
+                ptr == tok.data() + tok.size()) {
                 char buf[64];
-                const double a = std::abs(v);  // plain digits for everyday magnitudes: 2000000.0, 0.0005
-                const auto res = (a >= 1e-5 && a < 1e16) ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed)
+                const double a =
+                    std::abs(v);  // plain digits for everyday magnitudes: 2000000.0, 0.0005
+                const auto res = (a >= 1e-5 && a < 1e16) ? std::to_chars(buf, buf + sizeof buf, v,
+                                                                         std::chars_format::fixed)
                                                          : std::to_chars(buf, buf + sizeof buf, v);
                 std::string str(buf, res.ptr);
                 if (str.find_first_of(".eEn") == std::string::npos) str += ".0";  // (n: inf, nan)
@@ -236,15 +264,15 @@ std::string shortest_floats(const std::string& in) {
 
 }  // namespace
 
-Case parse_case(const std::string& text, const std::string& source, const std::vector<Override>& overrides,
-                Registry& registry) {
+Case parse_case(const std::string& text, const std::string& source,
+                const std::vector<Override>& overrides, Registry& registry) {
     toml::table root;
     try {
         root = toml::parse(text, source);
     } catch (const toml::parse_error& e) {
         throw InputError(source + ":" + std::to_string(e.source().begin.line) + ":" +
-                         std::to_string(e.source().begin.column) + ": TOML syntax error: " +
-                         std::string(e.description()));
+                         std::to_string(e.source().begin.column) +
+                         ": TOML syntax error: " + std::string(e.description()));
     }
     for (const auto& o : overrides) apply_override(root, o);
 
@@ -258,9 +286,12 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
         std::string stem = std::filesystem::path(source).stem().string();
         c.name = r.string(string_param("name", stem.empty() ? "case" : stem, {}, "case name"));
         // The name is the default output folder runs/<name>: it must stay one folder inside runs/.
-        if (c.name.empty() || c.name == "." || c.name == ".." || c.name.find_first_of("/\\") != std::string::npos)
-            r.fail("name", "\"" + c.name + "\": a case name must be non-empty, not \".\" or \"..\", and hold no "
-                           "'/' or '\\' (it names the output folder runs/<name>)");
+        if (c.name.empty() || c.name == "." || c.name == ".." ||
+            c.name.find_first_of("/\\") != std::string::npos)
+            r.fail("name",
+                   "\"" + c.name +
+                       "\": a case name must be non-empty, not \".\" or \"..\", and hold no "
+                       "'/' or '\\' (it names the output folder runs/<name>)");
         r.string(string_param("description", "", {}, "free text"));
         r.finish();
     }
@@ -271,57 +302,67 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
     // materials: [materials.NAME], model params checked against every model used with it
     auto mats = top.table("materials", true);
     const auto mat_names = table_keys(root.get("materials"));
-    if (mat_names.empty()) mats.fail("", "at least one material is required, e.g. [materials.soil]");
+    if (mat_names.empty())
+        mats.fail("", "at least one material is required, e.g. [materials.soil]");
     if (mat_names.size() > 250) mats.fail("", "at most 250 materials are supported");
 
     // stages first (they name models per material)
     const toml::node* stages_node = root.get("stages");
     top.accept("stages");
-    if (!stages_node) top.fail("stages", "missing required array of tables [[stages]] (each with a duration)");
+    if (!stages_node)
+        top.fail("stages", "missing required array of tables [[stages]] (each with a duration)");
     const auto* stages_arr = stages_node->as_array();
     if (!stages_arr || stages_arr->empty() || !stages_arr->is_homogeneous(toml::node_type::table))
         top.fail("stages", "expected an array of tables [[stages]]");
     toml::array resolved_stages;
     for (std::size_t i = 0; i < stages_arr->size(); ++i) {
         toml::table out;
-        TableReader r(stages_arr->get(i)->as_table(), "stages[" + std::to_string(i) + "]", &out, source);
+        TableReader r(stages_arr->get(i)->as_table(), "stages[" + std::to_string(i) + "]", &out,
+                      source);
         StageCase s;
         s.name = r.string(string_param("name", "stage" + std::to_string(i + 1), {}, "stage name"));
         s.duration = r.real(positive("duration", "s", std::nullopt, "simulated time of the stage"));
         r.accept("damping");
         if (const auto* d = r.node("damping")) {
             if (auto str = d->value<std::string>()) {
-                if (*str != "critical") r.fail("damping", "\"" + *str + "\": expected a number (1/s) or \"critical\"");
+                if (*str != "critical")
+                    r.fail("damping", "\"" + *str + "\": expected a number (1/s) or \"critical\"");
                 s.damping_critical = true;
                 out.insert("damping", "critical");
             } else {
-                s.damping = r.real(real_param("damping", "1/s", 0.0,
-                                              "mass-proportional damping: a -= damping * v (quasi-static stages)")
-                                       .range(0, INFINITY));
+                s.damping = r.real(
+                    real_param("damping", "1/s", 0.0,
+                               "mass-proportional damping: a -= damping * v (quasi-static stages)")
+                        .range(0, INFINITY));
             }
         } else {
             out.insert("damping", 0.0);
         }
-        s.reset_displacement = r.boolean(bool_param("reset_displacement", false,
-                                                    "measure displacement from the end of this stage"));
-        s.ground_motion = r.string(string_param("ground_motion", "", {},
-                                                "name of a [ground_motions.NAME] table shaking the base in this stage"));
-        s.stop_at_rest = r.real(real_param("stop_at_rest", "-", 0.0,
-                                           "end the stage once the soil's kinetic energy stays below this fraction "
-                                           "of its stage peak for half a fundamental period (0 = off)")
-                                    .range(0, 1, false, true));
+        s.reset_displacement = r.boolean(bool_param(
+            "reset_displacement", false, "measure displacement from the end of this stage"));
+        s.ground_motion = r.string(
+            string_param("ground_motion", "", {},
+                         "name of a [ground_motions.NAME] table shaking the base in this stage"));
+        s.stop_at_rest = r.real(
+            real_param("stop_at_rest", "-", 0.0,
+                       "end the stage once the soil's kinetic energy stays below this fraction "
+                       "of its stage peak for half a fundamental period (0 = off)")
+                .range(0, 1, false, true));
         if (s.stop_at_rest > 0 && !s.ground_motion.empty())
-            r.fail("stop_at_rest", std::string("a stage with a ground motion (ground_motion = \"")
-                                       .append(s.ground_motion)
-                                       .append("\") cannot stop at rest; set stop_at_rest = 0 on it"));
+            r.fail("stop_at_rest",
+                   std::string("a stage with a ground motion (ground_motion = \"")
+                       .append(s.ground_motion)
+                       .append("\") cannot stop at rest; set stop_at_rest = 0 on it"));
         auto models = r.table("models");
         for (const auto& m : table_keys(r.node("models"))) {
             if (std::find(mat_names.begin(), mat_names.end(), m) == mat_names.end()) {
                 std::string msg = "no material named '" + m + "'";
-                if (auto near = nearest_name(m, mat_names); !near.empty()) msg += " (did you mean '" + near + "'?)";
+                if (auto near = nearest_name(m, mat_names); !near.empty())
+                    msg += " (did you mean '" + near + "'?)";
                 models.fail(m, msg);
             }
-            s.models[m] = models.string(string_param(m, std::nullopt, {}, "constitutive model of material " + m));
+            s.models[m] = models.string(
+                string_param(m, std::nullopt, {}, "constitutive model of material " + m));
         }
         models.finish();
         r.finish();
@@ -334,7 +375,8 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
         auto r = mats.table(name);
         MaterialCase m;
         m.name = name;
-        m.model = r.string(string_param("model", std::nullopt, {}, "constitutive model (a plugin name)"));
+        m.model =
+            r.string(string_param("model", std::nullopt, {}, "constitutive model (a plugin name)"));
         m.density = r.real(positive("density", "kg/m^3", std::nullopt, "mass density"));
         std::set<std::string> used{m.model};
         for (const auto& s : c.stages)
@@ -343,11 +385,13 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
             try {
                 registry.load(model);
             } catch (const PluginError& e) {
-                throw InputError(r.where("model") + ": " + r.key_path("model") + " = \"" + model + "\": " + e.what());
+                throw InputError(r.where("model") + ": " + r.key_path("model") + " = \"" + model +
+                                 "\": " + e.what());
             }
             const auto& d = registry.describe(model);
             if (d.kind != PluginKind::constitutive)
-                r.fail("model", "\"" + model + "\" is a " + plugin_kind_name(d.kind) + " plugin, not a constitutive model");
+                r.fail("model", "\"" + model + "\" is a " + plugin_kind_name(d.kind) +
+                                    " plugin, not a constitutive model");
             m.params[model] = r.params(d.params);
         }
         // Keys of other constitutive models are kept (with a warning) so that a case can swap
@@ -357,7 +401,8 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
             const std::string key(k.str());
             bool known = key == "model" || key == "density";
             for (const auto& model : used)
-                for (const auto& p : registry.describe(model).params) known = known || p.name == key;
+                for (const auto& p : registry.describe(model).params)
+                    known = known || p.name == key;
             if (known) continue;
             bool elsewhere = false;
             try {
@@ -369,7 +414,8 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
                     for (const auto& p : d->params) elsewhere = elsewhere || p.name == key;
             if (elsewhere) {
                 other.push_back(key);
-                c.warnings.push_back(r.where(key) + ": " + r.key_path(key) + " is not a parameter of " + m.model +
+                c.warnings.push_back(r.where(key) + ": " + r.key_path(key) +
+                                     " is not a parameter of " + m.model +
                                      " and is ignored (it belongs to another constitutive model)");
             }
         }
@@ -390,20 +436,27 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
             b.material = r.string(string_param("material", std::nullopt, {}, "material name"));
             if (c.material_index(b.material) < 0) {
                 std::string msg = "\"" + b.material + "\": no such material";
-                if (auto near = nearest_name(b.material, mat_names); !near.empty()) msg += " (did you mean '" + near + "'?)";
+                if (auto near = nearest_name(b.material, mat_names); !near.empty())
+                    msg += " (did you mean '" + near + "'?)";
                 r.fail("material", msg);
             }
-            const std::string shape =
-                r.string(string_param("shape", "rectangle", {"rectangle", "polygon", "slope"}, "geometry"));
+            const std::string shape = r.string(
+                string_param("shape", "rectangle", {"rectangle", "polygon", "slope"}, "geometry"));
             if (shape == "slope") {
                 // A generated slope (issue 5): toe on the left, see seisph/geometry.hpp.
-                const double H = r.real(positive("height", "m", std::nullopt, "height of the slope face"));
+                const double H =
+                    r.real(positive("height", "m", std::nullopt, "height of the slope face"));
                 auto ang = real_param("angle", "deg", std::nullopt, "inclination of the face");
                 ang.range(0, 90, true, true);
                 const double beta = r.real(ang) * std::numbers::pi / 180.0;
-                const double crest = r.real(positive("crest_length", "m", 2.0 * H, "level ground behind the crest"));
-                const double toe = r.real(real_param("toe_length", "m", H, "level ground in front of the toe").range(0, INFINITY));
-                const double base = r.real(real_param("base_thickness", "m", 0.0, "soil layer under the whole model").range(0, INFINITY));
+                const double crest =
+                    r.real(positive("crest_length", "m", 2.0 * H, "level ground behind the crest"));
+                const double toe =
+                    r.real(real_param("toe_length", "m", H, "level ground in front of the toe")
+                               .range(0, INFINITY));
+                const double base = r.real(
+                    real_param("base_thickness", "m", 0.0, "soil layer under the whole model")
+                        .range(0, INFINITY));
                 const double x0 = r.real(real_param("x0", "m", 0.0, "x of the model's left edge"));
                 b.polygon = slope_polygon(H, beta, crest, toe, base, x0);
             } else if (shape == "rectangle") {
@@ -422,7 +475,8 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
                     for (int d = 0; d < kDim; ++d) v.push_back(p[d]);
                     vertices.push_back(std::move(v));
                 }
-                resolved["bodies"][name].as_table()->insert_or_assign("vertices", std::move(vertices));
+                resolved["bodies"][name].as_table()->insert_or_assign("vertices",
+                                                                      std::move(vertices));
             }
             // A bound on the lattice before anything is generated: an enormous body (or a tiny
             // spacing) would otherwise exhaust memory, or overflow the integer lattice indices.
@@ -436,10 +490,13 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
             if (!(points <= 1e9) || !(reach / c.dx <= 1e15))
                 r.fail(shape == "rectangle" ? "max" : "vertices",
                        "the body spans about " + format_value(ParamValue(std::floor(points))) +
-                           " lattice points at discretisation.spacing = " + format_value(ParamValue(c.dx)) +
-                           " m; at most 1e9, within 1e15 spacings of the origin, fit in memory and in the "
+                           " lattice points at discretisation.spacing = " +
+                           format_value(ParamValue(c.dx)) +
+                           " m; at most 1e9, within 1e15 spacings of the origin, fit in memory and "
+                           "in the "
                            "lattice indices: enlarge the spacing or shrink or move the body");
-            b.velocity = r.vec(reals_param("velocity", "m/s", std::vector<double>(kDim, 0.0), kDim, "initial velocity"));
+            b.velocity = r.vec(reals_param("velocity", "m/s", std::vector<double>(kDim, 0.0), kDim,
+                                           "initial velocity"));
             r.finish();
             c.bodies.push_back(std::move(b));
         }
@@ -458,11 +515,13 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
             try {
                 registry.load(b.type);
             } catch (const PluginError& e) {
-                throw InputError(r.where("type") + ": " + r.key_path("type") + " = \"" + b.type + "\": " + e.what());
+                throw InputError(r.where("type") + ": " + r.key_path("type") + " = \"" + b.type +
+                                 "\": " + e.what());
             }
             const auto& d = registry.describe(b.type);
             if (d.kind != PluginKind::boundary)
-                r.fail("type", "\"" + b.type + "\" is a " + plugin_kind_name(d.kind) + " plugin, not a boundary");
+                r.fail("type", "\"" + b.type + "\" is a " + plugin_kind_name(d.kind) +
+                                   " plugin, not a boundary");
             b.params = r.params(d.params);
             r.finish();
             c.boundaries.push_back(std::move(b));
@@ -482,11 +541,13 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
             try {
                 registry.load(g.type);
             } catch (const PluginError& e) {
-                throw InputError(r.where("type") + ": " + r.key_path("type") + " = \"" + g.type + "\": " + e.what());
+                throw InputError(r.where("type") + ": " + r.key_path("type") + " = \"" + g.type +
+                                 "\": " + e.what());
             }
             const auto& d = registry.describe(g.type);
             if (d.kind != PluginKind::ground_motion)
-                r.fail("type", "\"" + g.type + "\" is a " + plugin_kind_name(d.kind) + " plugin, not a ground motion");
+                r.fail("type", "\"" + g.type + "\" is a " + plugin_kind_name(d.kind) +
+                                   " plugin, not a ground motion");
             g.params = r.params(d.params);
             r.finish();
             c.ground_motions.push_back(std::move(g));
@@ -495,9 +556,10 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
         for (std::size_t i = 0; i < c.stages.size(); ++i) {
             const std::string& gm = c.stages[i].ground_motion;
             if (gm.empty() || std::find(names.begin(), names.end(), gm) != names.end()) continue;
-            std::string msg = source + ": stages[" + std::to_string(i) + "].ground_motion = \"" + gm +
-                              "\": no [ground_motions." + gm + "] table";
-            if (auto near = nearest_name(gm, names); !near.empty()) msg += " (did you mean '" + near + "'?)";
+            std::string msg = source + ": stages[" + std::to_string(i) + "].ground_motion = \"" +
+                              gm + "\": no [ground_motions." + gm + "] table";
+            if (auto near = nearest_name(gm, names); !near.empty())
+                msg += " (did you mean '" + near + "'?)";
             throw InputError(msg);
         }
     }
@@ -506,23 +568,30 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
     {
         auto r = top.table("stabilisation");
         auto& st = c.stabilisation;
-        st.artificial_stress = r.string(string_param("artificial_stress", "auto", {"auto", "on", "off"},
-                                                     "Monaghan/Gray artificial stress against the tensile instability "
-                                                     "(auto: on when a model declares tension)"));
-        st.as_epsilon = r.real(real_param("artificial_stress_epsilon", "-", 0.3, "epsilon of the artificial stress")
-                                   .range(0, 1));
-        st.as_n = r.real(real_param("artificial_stress_n", "-", 0.0, "exponent n of f = W(r)/W(dx); 0 = W(0)/W(dx)")
+        st.artificial_stress =
+            r.string(string_param("artificial_stress", "auto", {"auto", "on", "off"},
+                                  "Monaghan/Gray artificial stress against the tensile instability "
+                                  "(auto: on when a model declares tension)"));
+        st.as_epsilon = r.real(
+            real_param("artificial_stress_epsilon", "-", 0.3, "epsilon of the artificial stress")
+                .range(0, 1));
+        st.as_n = r.real(real_param("artificial_stress_n", "-", 0.0,
+                                    "exponent n of f = W(r)/W(dx); 0 = W(0)/W(dx)")
                              .range(0, 10));
-        st.as_form = r.string(string_param("artificial_stress_form", "gray", {"gray", "consistent"},
-                                           "gray: f^n (R_i + R_j) (Gray et al. 2001), which also softens a smoothly "
-                                           "stressed body in tension by epsilon kappa; consistent: (f^n - kappa) "
-                                           "(R_i + R_j), no force from a linear stress field"));
-        st.regularisation = r.string(string_param("stress_regularisation", "auto", {"auto", "mls", "shepard", "off"},
-                                                  "stress filter every regularisation_every steps (auto: MLS when a "
-                                                  "model declares plastic flow)"));
+        st.as_form = r.string(
+            string_param("artificial_stress_form", "gray", {"gray", "consistent"},
+                         "gray: f^n (R_i + R_j) (Gray et al. 2001), which also softens a smoothly "
+                         "stressed body in tension by epsilon kappa; consistent: (f^n - kappa) "
+                         "(R_i + R_j), no force from a linear stress field"));
+        st.regularisation = r.string(
+            string_param("stress_regularisation", "auto", {"auto", "mls", "shepard", "off"},
+                         "stress filter every regularisation_every steps (auto: MLS when a "
+                         "model declares plastic flow)"));
         st.regularisation_every = static_cast<int>(
-            r.integer(int_param("regularisation_every", 40, "steps between stress regularisations").range(1, 100000)));
-        st.xsph = r.real(real_param("xsph", "-", 0.0, "XSPH velocity smoothing epsilon (0 = off)").range(0, 1));
+            r.integer(int_param("regularisation_every", 40, "steps between stress regularisations")
+                          .range(1, 100000)));
+        st.xsph = r.real(
+            real_param("xsph", "-", 0.0, "XSPH velocity smoothing epsilon (0 = off)").range(0, 1));
         r.finish();
     }
 
@@ -530,25 +599,34 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
     for (std::size_t i = 0; i < c.stages.size(); ++i)
         for (const auto& [mat, model] : c.stages[i].models)
             if (registry.describe(model).kind != PluginKind::constitutive)
-                throw InputError(source + ": stages[" + std::to_string(i) + "].models." + mat + " = \"" + model +
-                                 "\": not a constitutive model");
+                throw InputError(source + ": stages[" + std::to_string(i) + "].models." + mat +
+                                 " = \"" + model + "\": not a constitutive model");
 
     // initial conditions
     {
         auto r = top.table("initial");
-        c.initial.stress = r.string(string_param("stress", "zero", {"zero", "k0"},
-                                                 "initial stress: zero, or geostatic with sigma_h = K0 sigma_v"));
-        if (r.has("k0")) c.initial.k0 = r.real(real_param("k0", "-", std::nullopt, "K0 (default nu/(1-nu))").range(0, 10));
-        else r.accept("k0");
+        c.initial.stress =
+            r.string(string_param("stress", "zero", {"zero", "k0"},
+                                  "initial stress: zero, or geostatic with sigma_h = K0 sigma_v"));
+        if (r.has("k0"))
+            c.initial.k0 =
+                r.real(real_param("k0", "-", std::nullopt, "K0 (default nu/(1-nu))").range(0, 10));
+        else
+            r.accept("k0");
         if (r.has("velocity_pulse")) {
             auto p = r.table("velocity_pulse");
             c.initial.pulse = true;
-            const std::string axis = p.string(string_param("axis", "x", {"x", "y", "z"}, "velocity component and direction"));
+            const std::string axis = p.string(
+                string_param("axis", "x", {"x", "y", "z"}, "velocity component and direction"));
             c.initial.pulse_axis = axis[0] - 'x';
-            if (c.initial.pulse_axis >= kDim) p.fail("axis", "\"" + axis + "\": no such axis in this dimension");
-            c.initial.pulse_centre = p.real(real_param("centre", "m", std::nullopt, "centre of the Gaussian pulse"));
-            c.initial.pulse_width = p.real(positive("width", "m", std::nullopt, "standard deviation of the pulse"));
-            c.initial.pulse_amplitude = p.real(real_param("amplitude", "m/s", std::nullopt, "peak velocity"));
+            if (c.initial.pulse_axis >= kDim)
+                p.fail("axis", "\"" + axis + "\": no such axis in this dimension");
+            c.initial.pulse_centre =
+                p.real(real_param("centre", "m", std::nullopt, "centre of the Gaussian pulse"));
+            c.initial.pulse_width =
+                p.real(positive("width", "m", std::nullopt, "standard deviation of the pulse"));
+            c.initial.pulse_amplitude =
+                p.real(real_param("amplitude", "m/s", std::nullopt, "peak velocity"));
             p.finish();
         } else {
             r.accept("velocity_pulse");
@@ -556,9 +634,12 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
         if (r.has("cantilever_mode")) {
             auto p = r.table("cantilever_mode");
             c.initial.cantilever = true;
-            c.initial.cantilever_clamp_x = p.real(real_param("clamp_x", "m", 0.0, "x of the clamped end"));
-            c.initial.cantilever_length = p.real(positive("length", "m", std::nullopt, "free length L"));
-            c.initial.cantilever_amplitude = p.real(real_param("amplitude", "m/s", std::nullopt, "V_f c_0 (Gray et al. 2001)"));
+            c.initial.cantilever_clamp_x =
+                p.real(real_param("clamp_x", "m", 0.0, "x of the clamped end"));
+            c.initial.cantilever_length =
+                p.real(positive("length", "m", std::nullopt, "free length L"));
+            c.initial.cantilever_amplitude =
+                p.real(real_param("amplitude", "m/s", std::nullopt, "V_f c_0 (Gray et al. 2001)"));
             p.finish();
         } else {
             r.accept("cantilever_mode");
@@ -572,7 +653,8 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
         const auto names = table_keys(root.get("monitors"));
         for (const auto& name : names) {
             auto r = mons.table(name);
-            c.monitors.push_back({name, r.vec(reals_param("position", "m", std::nullopt, kDim, "monitor point"))});
+            c.monitors.push_back(
+                {name, r.vec(reals_param("position", "m", std::nullopt, kDim, "monitor point"))});
             r.finish();
         }
         mons.finish(names);
@@ -581,128 +663,160 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
     // output
     {
         auto r = top.table("output");
-        c.output.snapshot_interval = r.real(real_param("snapshot_interval", "s", 0.0,
-                                                       "simulated time between VTK snapshots (0 = final only)")
-                                                .range(0, INFINITY));
-        c.output.monitor_interval = r.real(real_param("monitor_interval", "s", 1e-3,
-                                                      "simulated time between monitor samples (0 = every step)")
-                                               .range(0, INFINITY));
-        c.output.png_field = r.string(string_param(
-            "png_field", "displacement",
-            {"displacement", "ux", "uy", "vx", "vy", "speed", "density", "sxx", "syy", "szz", "sxy", "pressure",
-             "eps_p"},
-            "field that colours the final-state picture"));
-        c.output.particles_csv = r.boolean(bool_param("particles_csv", true, "write particles/final.csv"));
-        c.output.checkpoint_interval = r.real(real_param("checkpoint_interval", "s", 0.0,
-                                                         "simulated time between checkpoints (RUN_DIR/checkpoint.bin, "
-                                                         "for seisph run --resume); 0 = off")
-                                                  .range(0, INFINITY));
-        c.output.checkpoint_wall_s = r.real(real_param("checkpoint_wall_s", "s", 0.0,
-                                                       "wall-clock time between checkpoints; 0 = off")
-                                                .range(0, INFINITY));
+        c.output.snapshot_interval =
+            r.real(real_param("snapshot_interval", "s", 0.0,
+                              "simulated time between VTK snapshots (0 = final only)")
+                       .range(0, INFINITY));
+        c.output.monitor_interval =
+            r.real(real_param("monitor_interval", "s", 1e-3,
+                              "simulated time between monitor samples (0 = every step)")
+                       .range(0, INFINITY));
+        c.output.png_field =
+            r.string(string_param("png_field", "displacement",
+                                  {"displacement", "ux", "uy", "vx", "vy", "speed", "density",
+                                   "sxx", "syy", "szz", "sxy", "pressure", "eps_p"},
+                                  "field that colours the final-state picture"));
+        c.output.particles_csv =
+            r.boolean(bool_param("particles_csv", true, "write particles/final.csv"));
+        c.output.checkpoint_interval =
+            r.real(real_param("checkpoint_interval", "s", 0.0,
+                              "simulated time between checkpoints (RUN_DIR/checkpoint.bin, "
+                              "for seisph run --resume); 0 = off")
+                       .range(0, INFINITY));
+        c.output.checkpoint_wall_s =
+            r.real(real_param("checkpoint_wall_s", "s", 0.0,
+                              "wall-clock time between checkpoints; 0 = off")
+                       .range(0, INFINITY));
         r.finish();
     }
 
     // verification
     {
         auto r = top.table("verification");
-        c.verification.kind = r.string(string_param("kind", "none", {"none", "geostatic", "p_wave", "cantilever_period", "harmonic_amplification", "resonance"},
-                                                    "closed-form check run after the case"));
-        c.verification.tolerance = r.real(real_param("tolerance", "-", 0.02, "relative error allowed").range(0, 1, true));
+        c.verification.kind =
+            r.string(string_param("kind", "none",
+                                  {"none", "geostatic", "p_wave", "cantilever_period",
+                                   "harmonic_amplification", "resonance"},
+                                  "closed-form check run after the case"));
+        c.verification.tolerance =
+            r.real(real_param("tolerance", "-", 0.02, "relative error allowed").range(0, 1, true));
         auto check_monitors = [&] {
             for (const auto& n : c.verification.monitors) {
                 bool found = false;
                 for (const auto& mo : c.monitors) found = found || mo.name == n;
-                if (!found) r.fail("monitors", "\"" + n + "\" is not a monitor of this case ([monitors." + n + "])");
+                if (!found)
+                    r.fail("monitors",
+                           "\"" + n + "\" is not a monitor of this case ([monitors." + n + "])");
             }
         };
         if (c.verification.kind == "p_wave") {
-            auto m = r.value(strings_param("monitors", std::nullopt, {}, "two monitors along the wave path"));
+            auto m = r.value(
+                strings_param("monitors", std::nullopt, {}, "two monitors along the wave path"));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
-            if (c.verification.monitors.size() != 2) r.fail("monitors", "expected exactly two monitor names");
+            if (c.verification.monitors.size() != 2)
+                r.fail("monitors", "expected exactly two monitor names");
             check_monitors();
         } else if (c.verification.kind == "harmonic_amplification") {
-            auto m = r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the surface"));
+            auto m =
+                r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the surface"));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
-            if (c.verification.monitors.size() != 1) r.fail("monitors", "expected one monitor name");
+            if (c.verification.monitors.size() != 1)
+                r.fail("monitors", "expected one monitor name");
             check_monitors();
             bool harmonic = false;
             for (const auto& g : c.ground_motions) harmonic = harmonic || g.type == "harmonic";
-            if (!harmonic) r.fail("kind", "\"harmonic_amplification\" needs a harmonic ground motion");
+            if (!harmonic)
+                r.fail("kind", "\"harmonic_amplification\" needs a harmonic ground motion");
         } else if (c.verification.kind == "resonance") {
-            auto m = r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the surface"));
+            auto m =
+                r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the surface"));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
-            if (c.verification.monitors.size() != 1) r.fail("monitors", "expected one monitor name");
+            if (c.verification.monitors.size() != 1)
+                r.fail("monitors", "expected one monitor name");
             check_monitors();
             bool shaken = false;
             for (const auto& st : c.stages) shaken = shaken || !st.ground_motion.empty();
             if (!shaken) r.fail("kind", "\"resonance\" needs a stage with a ground motion");
         } else if (c.verification.kind == "cantilever_period") {
-            auto m = r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the free end"));
+            auto m =
+                r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the free end"));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
-            if (c.verification.monitors.size() != 1) r.fail("monitors", "expected one monitor name");
-            if (!c.initial.cantilever) r.fail("kind", "\"cantilever_period\" needs [initial.cantilever_mode]");
+            if (c.verification.monitors.size() != 1)
+                r.fail("monitors", "expected one monitor name");
+            if (!c.initial.cantilever)
+                r.fail("kind", "\"cantilever_period\" needs [initial.cantilever_mode]");
             check_monitors();
         } else {
             r.accept("monitors");
         }
         if (c.verification.kind == "harmonic_amplification" || c.verification.kind == "resonance") {
             const bool freq = c.verification.kind == "resonance";
-            c.verification.window = r.reals(reals_param("window", freq ? "Hz" : "s", std::nullopt, 2,
-                                                        freq ? "frequency band [f0, f1] searched for the peak"
-                                                             : "time window [t0, t1] of the steady-state response"));
-            if (!(c.verification.window[1] > c.verification.window[0])) r.fail("window", "the second value must exceed the first");
+            c.verification.window =
+                r.reals(reals_param("window", freq ? "Hz" : "s", std::nullopt, 2,
+                                    freq ? "frequency band [f0, f1] searched for the peak"
+                                         : "time window [t0, t1] of the steady-state response"));
+            if (!(c.verification.window[1] > c.verification.window[0]))
+                r.fail("window", "the second value must exceed the first");
         } else {
             r.accept("window");
         }
-        c.verification.surface_margin_h = r.real(real_param("surface_margin", "h", 2.0,
-                                                            "geostatic: interior = farther than this many h from a surface")
-                                                     .range(0, 20));
+        c.verification.surface_margin_h =
+            r.real(real_param("surface_margin", "h", 2.0,
+                              "geostatic: interior = farther than this many h from a surface")
+                       .range(0, 20));
         r.finish();
     }
 
     // post-processing
     {
         auto r = top.table("post");
-        c.post.failure_angle = r.boolean(bool_param("failure_angle", false,
-                                                    "report the angle of the line between moved and static soil"));
-        c.post.moved_threshold = r.real(real_param("moved_threshold", "m", 0.0,
-                                                   "displacement that counts as moved (0 = one spacing)").range(0, INFINITY));
-        c.post.runout_origin = r.real(real_param("runout_origin", "m", 0.0, "x from which runout_m is measured"));
+        c.post.failure_angle = r.boolean(bool_param(
+            "failure_angle", false, "report the angle of the line between moved and static soil"));
+        c.post.moved_threshold =
+            r.real(real_param("moved_threshold", "m", 0.0,
+                              "displacement that counts as moved (0 = one spacing)")
+                       .range(0, INFINITY));
+        c.post.runout_origin =
+            r.real(real_param("runout_origin", "m", 0.0, "x from which runout_m is measured"));
         {
-            auto th = reals_param("front_thickness", "m", std::vector<double>{}, -1,
-                                  "deposit thicknesses at which front_at_thickness_m reports the deposit's "
-                                  "front (the thickness is the soil area per unit length in bins of "
-                                  "front_bin); runout_m is the end of the coherent mass, whose thickness "
-                                  "scales with the spacing");
+            auto th = reals_param(
+                "front_thickness", "m", std::vector<double>{}, -1,
+                "deposit thicknesses at which front_at_thickness_m reports the deposit's "
+                "front (the thickness is the soil area per unit length in bins of "
+                "front_bin); runout_m is the end of the coherent mass, whose thickness "
+                "scales with the spacing");
             th.range(0, INFINITY, true);
             c.post.front_thickness = r.reals(th);
         }
-        c.post.front_bin = r.real(real_param("front_bin", "m", 0.0,
-                                             "bin width of front_at_thickness_m (0 = 4 spacings)")
-                                      .range(0, INFINITY));
+        c.post.front_bin = r.real(
+            real_param("front_bin", "m", 0.0, "bin width of front_at_thickness_m (0 = 4 spacings)")
+                .range(0, INFINITY));
         {
             auto th = reals_param("thresholds", "m", std::vector<double>{0.1, 0.2, 0.3, 0.4}, -1,
                                   "displacement thresholds of the sliding volume");
             th.range(0, INFINITY, true);
             c.post.thresholds = r.reals(th);
         }
-        c.post.pga_lowpass_hz = r.real(real_param("pga_lowpass_hz", "Hz", 50.0,
-                                                  "PGA is read from monitor velocities low-passed at this "
-                                                  "frequency, as an accelerometer would (0 = unfiltered)")
-                                           .range(0, INFINITY));
-        c.post.slip_threshold = r.real(real_param("slip_threshold", "m", 0.2,
-                                                  "the slip surface by displacement bounds the soil moved more "
-                                                  "than this (also the sliding-mass picture)")
-                                           .range(0, INFINITY, true));
-        c.post.slip_strain = r.real(real_param("slip_strain", "-", 0.0,
-                                               "shear strain bounding the sheared region of the slip surface by "
-                                               "strain (0 = half the 99th percentile over the soil)")
-                                        .range(0, INFINITY));
-        c.post.seismic_coefficient = r.real(real_param("seismic_coefficient", "-", 0.0,
-                                                       "horizontal seismic coefficient k_h of the pseudo-static "
-                                                       "Bishop factor of safety (0 = skip)")
-                                                .range(0, 2, false, true));
+        c.post.pga_lowpass_hz =
+            r.real(real_param("pga_lowpass_hz", "Hz", 50.0,
+                              "PGA is read from monitor velocities low-passed at this "
+                              "frequency, as an accelerometer would (0 = unfiltered)")
+                       .range(0, INFINITY));
+        c.post.slip_threshold =
+            r.real(real_param("slip_threshold", "m", 0.2,
+                              "the slip surface by displacement bounds the soil moved more "
+                              "than this (also the sliding-mass picture)")
+                       .range(0, INFINITY, true));
+        c.post.slip_strain =
+            r.real(real_param("slip_strain", "-", 0.0,
+                              "shear strain bounding the sheared region of the slip surface by "
+                              "strain (0 = half the 99th percentile over the soil)")
+                       .range(0, INFINITY));
+        c.post.seismic_coefficient =
+            r.real(real_param("seismic_coefficient", "-", 0.0,
+                              "horizontal seismic coefficient k_h of the pseudo-static "
+                              "Bishop factor of safety (0 = skip)")
+                       .range(0, 2, false, true));
         r.finish();
     }
 
@@ -713,16 +827,17 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
         lo.fill(INFINITY), hi.fill(-INFINITY);
         for (const auto& b : c.bodies)
             for (const auto& p : b.polygon)
-                for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+                for (int d = 0; d < kDim; ++d)
+                    lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
         Vec dlo, dhi;
         for (int d = 0; d < kDim; ++d) {
             const double ext = std::max(hi[d] - lo[d], 1.0);
             dlo[d] = lo[d] - 2 * ext, dhi[d] = hi[d] + 2 * ext;
         }
-        c.domain_lo = r.vec(reals_param("min", "m", std::vector<double>(dlo.begin(), dlo.end()), kDim,
-                                        "lower corner of the allowed region"));
-        c.domain_hi = r.vec(reals_param("max", "m", std::vector<double>(dhi.begin(), dhi.end()), kDim,
-                                        "upper corner of the allowed region"));
+        c.domain_lo = r.vec(reals_param("min", "m", std::vector<double>(dlo.begin(), dlo.end()),
+                                        kDim, "lower corner of the allowed region"));
+        c.domain_hi = r.vec(reals_param("max", "m", std::vector<double>(dhi.begin(), dhi.end()),
+                                        kDim, "upper corner of the allowed region"));
         for (int d = 0; d < kDim; ++d)
             if (!(c.domain_hi[d] > c.domain_lo[d])) r.fail("max", "must exceed domain.min");
         r.finish();
@@ -730,12 +845,14 @@ Case parse_case(const std::string& text, const std::string& source, const std::v
     top.finish();
 
     std::ostringstream os;
-    os << "# resolved by seisph from " << source << ": every default filled in\n" << resolved << "\n";
+    os << "# resolved by seisph from " << source << ": every default filled in\n"
+       << resolved << "\n";
     c.resolved_toml = shortest_floats(os.str());
     return c;
 }
 
-Case load_case(const std::filesystem::path& file, const std::vector<Override>& overrides, Registry& registry) {
+Case load_case(const std::filesystem::path& file, const std::vector<Override>& overrides,
+               Registry& registry) {
     std::ifstream in(file);
     if (!in) throw InputError(file.string() + ": cannot open the case file");
     std::stringstream ss;

@@ -3,10 +3,10 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <iomanip>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <random>
@@ -72,7 +72,8 @@ Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry
             try {
                 impl = registry_.make_constitutive(name, params);
             } catch (const InputError& e) {  // name the table: the plugin only knows its parameters
-                throw InputError("materials." + case_.materials[m].name + " (" + name + "): " + e.what());
+                throw InputError("materials." + case_.materials[m].name + " (" + name +
+                                 "): " + e.what());
             }
             impl->bind(ps_);
             const ElasticModuli el = impl->elastic();
@@ -85,7 +86,8 @@ Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry
         }
     }
     std::sort(plugin_names_[0].begin(), plugin_names_[0].end());
-    plugin_names_[0].erase(std::unique(plugin_names_[0].begin(), plugin_names_[0].end()), plugin_names_[0].end());
+    plugin_names_[0].erase(std::unique(plugin_names_[0].begin(), plugin_names_[0].end()),
+                           plugin_names_[0].end());
 
     for (const auto& g : case_.ground_motions) {
         try {
@@ -103,15 +105,17 @@ Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry
         throw std::logic_error("a boundary registered beta_max without wall_distance and normal");
     setup_stabilisation();
     if (f_ref_ != f_pos0_)
-        for (int d = 0; d < kDim; ++d) std::copy_n(ps_.data(f_pos_, d), ps_.size(), ps_.data(f_ref_, d));
+        for (int d = 0; d < kDim; ++d)
+            std::copy_n(ps_.data(f_pos_, d), ps_.size(), ps_.data(f_ref_, d));
 
     if (case_.fixed_dt) {
         const double limit = case_.cfl * h_ / c_max_;
         if (*case_.fixed_dt > limit) {
             std::ostringstream os;
             os.precision(4);
-            os << "time.dt = " << *case_.fixed_dt << " s exceeds the stable limit cfl*h/c_p = " << case_.cfl
-               << " * " << h_ << " / " << c_max_ << " = " << limit << " s; use dt <= " << limit
+            os << "time.dt = " << *case_.fixed_dt
+               << " s exceeds the stable limit cfl*h/c_p = " << case_.cfl << " * " << h_ << " / "
+               << c_max_ << " = " << limit << " s; use dt <= " << limit
                << " or remove time.dt for the adaptive step";
             throw InputError(os.str());
         }
@@ -134,7 +138,8 @@ void Engine::setup_stabilisation() {
             noise = noise || t.stress_noise;
         }
     art_stress_ = st.artificial_stress == "on" || (st.artificial_stress == "auto" && tension);
-    regularise_ = st.regularisation == "shepard" || st.regularisation == "mls" || (st.regularisation == "auto" && noise);
+    regularise_ = st.regularisation == "shepard" || st.regularisation == "mls" ||
+                  (st.regularisation == "auto" && noise);
     const Kernel K(case_.kernel, h_);
     as_n_ = st.as_n > 0 ? st.as_n : K.W(0.0) / K.W(case_.dx);
     if (art_stress_) {
@@ -146,7 +151,8 @@ void Engine::setup_stabilisation() {
         as_dr_ = K.support() / nt;
         as_table_.resize(nt + 2);
         for (int k = 0; k <= nt + 1; ++k)
-            as_table_[k] = artificial_stress_factor(K, std::min(k * as_dr_, K.support()), case_.dx, as_n_);
+            as_table_[k] =
+                artificial_stress_factor(K, std::min(k * as_dr_, K.support()), case_.dx, as_n_);
         if (st.as_form == "consistent") {
             as_kappa_ = artificial_stress_kappa(K, case_.dx, as_n_);
             for (double& t : as_table_) t -= as_kappa_;
@@ -157,7 +163,9 @@ void Engine::setup_stabilisation() {
     second_order_ = case_.momentum_correction && case_.second_order_correction;
 }
 
-BaseMotion Engine::base_motion(double t) const { return motion_ ? motion_->at(t) : BaseMotion{}; }
+BaseMotion Engine::base_motion(double t) const {
+    return motion_ ? motion_->at(t) : BaseMotion{};
+}
 
 void Engine::generate_particles() {
     const double dx = case_.dx;
@@ -169,19 +177,28 @@ void Engine::generate_particles() {
         const double rho = case_.materials[mat].density;
         const auto pts = fill_polygon(body.polygon, dx);
         if (pts.empty())
-            throw InputError("bodies." + body.name + ": the geometry holds no lattice point at spacing " +
-                             std::to_string(dx) + " m; enlarge it or reduce discretisation.spacing");
-        BodyInfo info{body.name, {}, {}, rho, static_cast<std::uint8_t>(mat), models_[mat].front().impl->elastic(),
-                      {}, body.polygon};
+            throw InputError(
+                "bodies." + body.name + ": the geometry holds no lattice point at spacing " +
+                std::to_string(dx) + " m; enlarge it or reduce discretisation.spacing");
+        BodyInfo info{body.name,
+                      {},
+                      {},
+                      rho,
+                      static_cast<std::uint8_t>(mat),
+                      models_[mat].front().impl->elastic(),
+                      {},
+                      body.polygon};
         for (const auto& m : models_[mat])
-            if (const ShearStrength s = m.impl->strength(); s.defined && !info.strength.defined) info.strength = s;
+            if (const ShearStrength s = m.impl->strength(); s.defined && !info.strength.defined)
+                info.strength = s;
         info.lo.fill(std::numeric_limits<double>::infinity());
         info.hi.fill(-std::numeric_limits<double>::infinity());
         for (const auto& p : pts) {
             if (!taken.insert(lattice_index(p, dx)).second)
-                throw InputError("bodies." + body.name + ": overlaps another body at (" + std::to_string(p[0]) +
-                                 ", " + std::to_string(p[1]) + ")");
-            const std::size_t i = ps_.append(Kind::soil, static_cast<std::uint8_t>(mat), static_cast<std::uint16_t>(b));
+                throw InputError("bodies." + body.name + ": overlaps another body at (" +
+                                 std::to_string(p[0]) + ", " + std::to_string(p[1]) + ")");
+            const std::size_t i = ps_.append(Kind::soil, static_cast<std::uint8_t>(mat),
+                                             static_cast<std::uint16_t>(b));
             for (int d = 0; d < kDim; ++d) {
                 ps_.data(f_pos_, d)[i] = p[d];
                 ps_.data(f_pos0_, d)[i] = p[d];
@@ -214,14 +231,16 @@ void Engine::generate_particles() {
         for (std::size_t i = 0; i < ps_.size(); ++i) {
             const double xk = k * (ps_.data(f_pos_, 0)[i] - in.cantilever_clamp_x);
             if (xk <= 0) continue;
-            ps_.data(f_vel_, 1)[i] += in.cantilever_amplitude *
-                                      (M * (std::cos(xk) - std::cosh(xk)) - N * (std::sin(xk) - std::sinh(xk))) / Q;
+            ps_.data(f_vel_, 1)[i] +=
+                in.cantilever_amplitude *
+                (M * (std::cos(xk) - std::cosh(xk)) - N * (std::sin(xk) - std::sinh(xk))) / Q;
         }
     }
     if (case_.initial.pulse) {
         const auto& in = case_.initial;
         for (std::size_t i = 0; i < ps_.size(); ++i) {
-            const double q = (ps_.data(f_pos_, in.pulse_axis)[i] - in.pulse_centre) / in.pulse_width;
+            const double q =
+                (ps_.data(f_pos_, in.pulse_axis)[i] - in.pulse_centre) / in.pulse_width;
             ps_.data(f_vel_, in.pulse_axis)[i] += in.pulse_amplitude * std::exp(-0.5 * q * q);
         }
     }
@@ -261,7 +280,8 @@ void Engine::generate_particles() {
         for (std::size_t i = 0; i < ps_.size(); ++i) {
             if (ps_.kind[i] != Kind::soil) continue;
             double r2 = 0;
-            for (int d = 0; d < kDim; ++d) r2 += std::pow(ps_.data(f_pos_, d)[i] - m.position[d], 2);
+            for (int d = 0; d < kDim; ++d)
+                r2 += std::pow(ps_.data(f_pos_, d)[i] - m.position[d], 2);
             if (r2 < best) best = r2, best_i = static_cast<std::uint32_t>(i);
         }
         if (std::sqrt(best) > 2.0 * dx)
@@ -278,14 +298,18 @@ void Engine::init_stress_k0() {
     double gmag = 0;
     for (int d = 0; d < kDim - 1; ++d)
         if (case_.gravity[d] != 0)
-            throw InputError("initial.stress = \"k0\" needs gravity along -y; physics.gravity has a horizontal part");
+            throw InputError(
+                "initial.stress = \"k0\" needs gravity along -y; physics.gravity has a horizontal "
+                "part");
     gmag = -case_.gravity[kDim - 1];
-    if (!(gmag > 0)) throw InputError("initial.stress = \"k0\" needs physics.gravity pointing down (-y)");
+    if (!(gmag > 0))
+        throw InputError("initial.stress = \"k0\" needs physics.gravity pointing down (-y)");
     const double dx = case_.dx;
     std::map<long, std::vector<std::uint32_t>> columns;
     for (std::size_t i = 0; i < ps_.size(); ++i)
         if (ps_.kind[i] == Kind::soil)
-            columns[static_cast<long>(std::floor(ps_.data(f_pos_, 0)[i] / dx))].push_back(static_cast<std::uint32_t>(i));
+            columns[static_cast<long>(std::floor(ps_.data(f_pos_, 0)[i] / dx))].push_back(
+                static_cast<std::uint32_t>(i));
     const double* y = ps_.data(f_pos_, kDim - 1);
     for (auto& [col, idx] : columns) {
         std::sort(idx.begin(), idx.end(), [&](auto a, auto b) { return y[a] > y[b]; });
@@ -300,7 +324,8 @@ void Engine::init_stress_k0() {
             above += rho * dx;
             ps_.data(f_stress_, 0)[i] = k0 * sv;
             ps_.data(f_stress_, kDim - 1)[i] = sv;
-            ps_.data(f_stress_, 2)[i] = k0 * sv;  // sigma_zz (plane strain) or the third normal stress
+            ps_.data(f_stress_, 2)[i] =
+                k0 * sv;  // sigma_zz (plane strain) or the third normal stress
         }
     }
 }
@@ -325,13 +350,15 @@ void Engine::rebuild_neighbours() {
             const std::uint32_t id = ps_.id[i];
             if (id < lo || id > hi) continue;
             auto it = std::lower_bound(want.begin(), want.end(), std::make_pair(id, 0u));
-            for (; it != want.end() && it->first == id; ++it) monitor_index_[it->second] = static_cast<std::uint32_t>(i);
+            for (; it != want.end() && it->first == id; ++it)
+                monitor_index_[it->second] = static_cast<std::uint32_t>(i);
         }
     }
     material_index_.assign(case_.materials.size(), {});
     for (auto& b : boundaries_) b.own.clear();
     for (std::size_t i = 0; i < n; ++i) {
-        if (is_dynamic(ps_.kind[i])) material_index_[ps_.material[i]].push_back(static_cast<std::uint32_t>(i));
+        if (is_dynamic(ps_.kind[i]))
+            material_index_[ps_.material[i]].push_back(static_cast<std::uint32_t>(i));
         // A boundary's own particles: those it generated, and soil it adopted (clamp).
         if (ps_.group[i] >= case_.bodies.size()) {
             const std::size_t k = ps_.group[i] - case_.bodies.size();
@@ -350,7 +377,8 @@ ElasticModuli Engine::elastic(int material) const {
 std::string Engine::group_name(std::size_t i) const {
     const std::size_t g = ps_.group[i];
     // soil is named by its material, also where a boundary holds it (clamp)
-    if (g < case_.bodies.size() || is_dynamic(ps_.kind[i])) return case_.materials[ps_.material[i]].name;
+    if (g < case_.bodies.size() || is_dynamic(ps_.kind[i]))
+        return case_.materials[ps_.material[i]].name;
     const std::size_t k = g - case_.bodies.size();
     return k < boundaries_.size() ? boundaries_[k].name : std::string("?");
 }
@@ -363,9 +391,10 @@ std::size_t Engine::count(Kind k) const {
 // (kernel factors per pair, the regularisation and second-order buffers, the checkpoint's
 // rebuild positions).
 std::size_t Engine::bytes() const {
-    return ps_.bytes() + search_->bytes() +
-           pair_f_.capacity() * sizeof(float) + reg_buf_.capacity() * sizeof(double) +
-           (so_T_.capacity() + so_Q_.capacity() + so_S_.capacity() + so_L_.capacity()) * sizeof(double) +
+    return ps_.bytes() + search_->bytes() + pair_f_.capacity() * sizeof(float) +
+           reg_buf_.capacity() * sizeof(double) +
+           (so_T_.capacity() + so_Q_.capacity() + so_S_.capacity() + so_L_.capacity()) *
+               sizeof(double) +
            index_lists_bytes();
 }
 
@@ -373,7 +402,8 @@ std::uint32_t Engine::index_of(std::uint32_t id) const {
     for (std::size_t k = 0; k < monitor_ids_.size() && k < monitor_index_.size(); ++k)
         if (monitor_ids_[k] == id) return monitor_index_[k];
     const auto it = std::find(ps_.id.begin(), ps_.id.end(), id);
-    if (it == ps_.id.end()) throw std::out_of_range("Engine::index_of: no particle with id " + std::to_string(id));
+    if (it == ps_.id.end())
+        throw std::out_of_range("Engine::index_of: no particle with id " + std::to_string(id));
     return static_cast<std::uint32_t>(it - ps_.id.begin());
 }
 
@@ -400,7 +430,8 @@ void Engine::begin_stage(int s) {
     active_.assign(case_.materials.size(), nullptr);
     for (std::size_t m = 0; m < case_.materials.size(); ++m) {
         std::string want = case_.materials[m].model;
-        if (auto it = st.models.find(case_.materials[m].name); it != st.models.end()) want = it->second;
+        if (auto it = st.models.find(case_.materials[m].name); it != st.models.end())
+            want = it->second;
         for (auto& mm : models_[m])
             if (mm.model == want) active_[m] = mm.impl.get();
     }
@@ -529,12 +560,15 @@ void Engine::correction_matrices() {
             if (is_dynamic(ps_.kind[i]))
                 for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
                     const std::uint32_t j = nbr[k];
-                    const double d0 = x[0][i] - x[0][j], d1 = x[1][i] - x[1][j], r2 = d0 * d0 + d1 * d1;
+                    const double d0 = x[0][i] - x[0][j], d1 = x[1][i] - x[1][j],
+                                 r2 = d0 * d0 + d1 * d1;
                     if (r2 >= sup2) continue;
                     const double F = K.F(std::sqrt(r2)), Vj = m[j] / rho[j];
-                    const double g0 = (d0 * inv[0][0] + d1 * inv[1][0]) * F, g1 = (d0 * inv[0][1] + d1 * inv[1][1]) * F;
+                    const double g0 = (d0 * inv[0][0] + d1 * inv[1][0]) * F,
+                                 g1 = (d0 * inv[0][1] + d1 * inv[1][1]) * F;
                     const double xx[3] = {d0 * d0, d0 * d1, d1 * d1};
-                    for (int bc = 0; bc < 3; ++bc) T[bc][0] += Vj * xx[bc] * g0, T[bc][1] += Vj * xx[bc] * g1;
+                    for (int bc = 0; bc < 3; ++bc)
+                        T[bc][0] += Vj * xx[bc] * g0, T[bc][1] += Vj * xx[bc] * g1;
                 }
             for (int bc = 0; bc < 3; ++bc)
                 for (int d = 0; d < 2; ++d) so_T_[6 * i + 2 * bc + d] = T[bc][d];
@@ -551,14 +585,15 @@ struct CorrectedPairs {
     const double* B[4];
     const std::uint32_t* off;
     const std::uint32_t* nbr;
-    CorrectedPairs(const ParticleStore& ps, const NeighbourList& list, FieldId pos, FieldId density, FieldId mass,
-                   FieldId kc)
+    CorrectedPairs(const ParticleStore& ps, const NeighbourList& list, FieldId pos, FieldId density,
+                   FieldId mass, FieldId kc)
         : rho(ps.data(density)), m(ps.data(mass)), off(list.offset.data()), nbr(list.index.data()) {
         for (int d = 0; d < kDim; ++d) x[d] = ps.data(pos, d);
         for (int k = 0; k < 4; ++k) B[k] = ps.data(kc, k);
     }
 };
-// Index of the symmetric pair (b, c) in the moments T (xx, xy, yy), as correction_matrices stores them.
+// Index of the symmetric pair (b, c) in the moments T (xx, xy, yy), as correction_matrices stores
+// them.
 constexpr int bcx[2][2] = {{0, 1}, {1, 2}};
 }  // namespace
 
@@ -586,15 +621,17 @@ void Engine::second_order_stress() {
     const CorrectedPairs g(ps_, search_->list(), f_pos_, f_rho_, f_mass_, f_kc_);
     const double* s[6] = {};
     for (int k = 0; k < kStressComponents; ++k) s[k] = ps_.data(f_stress_, k);
-    // Q_i^{acb} = 1/2 V_i sum_d sigma^{ad} T^{bcd}
+        // Q_i^{acb} = 1/2 V_i sum_d sigma^{ad} T^{bcd}
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        const double half_Vi = is_dynamic(ps_.kind[i]) ? 0.5 * g.m[i] / g.rho[i] : 0.0;  // soil only
+        const double half_Vi =
+            is_dynamic(ps_.kind[i]) ? 0.5 * g.m[i] / g.rho[i] : 0.0;  // soil only
         for (int a = 0; a < 2; ++a)
             for (int c = 0; c < 2; ++c)
                 for (int b = 0; b < 2; ++b) {
                     double q = 0;
-                    for (int d = 0; d < 2; ++d) q += s[kVoigt[a][d]][i] * so_T_[6 * i + 2 * bcx[b][c] + d];
+                    for (int d = 0; d < 2; ++d)
+                        q += s[kVoigt[a][d]][i] * so_T_[6 * i + 2 * bcx[b][c] + d];
                     so_Q_[8 * i + 4 * a + 2 * c + b] = half_Vi * q;
                 }
     }
@@ -608,23 +645,29 @@ void Engine::second_order_stress() {
         const double Vk = g.m[k] / g.rho[k];
         for (std::uint32_t e = g.off[k]; e < g.off[k + 1]; ++e) {
             const std::uint32_t i = g.nbr[e];
-            if (!is_dynamic(ps_.kind[i])) continue;  // the adjoint of second_order_rates' soil pairs
-            const double d0 = g.x[0][i] - g.x[0][k], d1 = g.x[1][i] - g.x[1][k], r2 = d0 * d0 + d1 * d1;
+            if (!is_dynamic(ps_.kind[i]))
+                continue;  // the adjoint of second_order_rates' soil pairs
+            const double d0 = g.x[0][i] - g.x[0][k], d1 = g.x[1][i] - g.x[1][k],
+                         r2 = d0 * d0 + d1 * d1;
             if (r2 >= sup2) continue;
             const double F = K.F(std::sqrt(r2));
             // g_ik = C_i^-T grad_i W_ik, grad_i W_ik = (x_i - x_k) F
-            const double gi0 = (d0 * g.B[0][i] + d1 * g.B[2][i]) * F, gi1 = (d0 * g.B[1][i] + d1 * g.B[3][i]) * F;
+            const double gi0 = (d0 * g.B[0][i] + d1 * g.B[2][i]) * F,
+                         gi1 = (d0 * g.B[1][i] + d1 * g.B[3][i]) * F;
             // g_kj with j = i: C_k^-T grad_k W_ki, grad_k = -(x_i - x_k) F
-            const double gk0 = -(d0 * g.B[0][k] + d1 * g.B[2][k]) * F, gk1 = -(d0 * g.B[1][k] + d1 * g.B[3][k]) * F;
+            const double gk0 = -(d0 * g.B[0][k] + d1 * g.B[2][k]) * F,
+                         gk1 = -(d0 * g.B[1][k] + d1 * g.B[3][k]) * F;
             const double Vi = g.m[i] / g.rho[i];
             sg[0] += Vi * gk0, sg[1] += Vi * gk1;
             for (int a = 0; a < 2; ++a)
                 for (int c = 0; c < 2; ++c)
-                    R[a][c] += Vk * (so_Q_[8 * i + 4 * a + 2 * c] * gi0 + so_Q_[8 * i + 4 * a + 2 * c + 1] * gi1);
+                    R[a][c] += Vk * (so_Q_[8 * i + 4 * a + 2 * c] * gi0 +
+                                     so_Q_[8 * i + 4 * a + 2 * c + 1] * gi1);
         }
         for (int a = 0; a < 2; ++a)
             for (int c = 0; c < 2; ++c) {
-                R[a][c] -= so_Q_[8 * k + 4 * a + 2 * c] * sg[0] + so_Q_[8 * k + 4 * a + 2 * c + 1] * sg[1];
+                R[a][c] -=
+                    so_Q_[8 * k + 4 * a + 2 * c] * sg[0] + so_Q_[8 * k + 4 * a + 2 * c + 1] * sg[1];
                 so_S_[4 * k + 2 * a + c] -= R[a][c] / Vk;
             }
     }
@@ -650,10 +693,12 @@ void Engine::second_order_rates() {
         for (std::uint32_t e = g.off[i]; e < g.off[i + 1]; ++e) {
             const std::uint32_t j = g.nbr[e];
             if (!is_dynamic(ps_.kind[j])) continue;
-            const double d0 = g.x[0][i] - g.x[0][j], d1 = g.x[1][i] - g.x[1][j], r2 = d0 * d0 + d1 * d1;
+            const double d0 = g.x[0][i] - g.x[0][j], d1 = g.x[1][i] - g.x[1][j],
+                         r2 = d0 * d0 + d1 * d1;
             if (r2 >= sup2) continue;
             const double F = K.F(std::sqrt(r2)), Vj = g.m[j] / g.rho[j];
-            const double g0 = (d0 * g.B[0][i] + d1 * g.B[2][i]) * F, g1 = (d0 * g.B[1][i] + d1 * g.B[3][i]) * F;
+            const double g0 = (d0 * g.B[0][i] + d1 * g.B[2][i]) * F,
+                         g1 = (d0 * g.B[1][i] + d1 * g.B[3][i]) * F;
             for (int ac = 0; ac < 4; ++ac) {
                 const double dl = so_L_[4 * j + ac] - so_L_[4 * i + ac];
                 G[ac][0] += Vj * dl * g0, G[ac][1] += Vj * dl * g1;
@@ -663,7 +708,8 @@ void Engine::second_order_rates() {
             for (int d = 0; d < 2; ++d) {
                 double corr = 0;
                 for (int b = 0; b < 2; ++b)
-                    for (int c = 0; c < 2; ++c) corr += so_T_[6 * i + 2 * bcx[b][c] + d] * G[2 * a + c][b];
+                    for (int c = 0; c < 2; ++c)
+                        corr += so_T_[6 * i + 2 * bcx[b][c] + d] * G[2 * a + c][b];
                 L[2 * a + d][i] = so_L_[4 * i + 2 * a + d] - 0.5 * corr;
             }
     }
@@ -691,7 +737,8 @@ void Engine::forces() {
     const double* x[kDim];
     const double* v[kDim];
     double* a[kDim];
-    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d), v[d] = ps_.data(f_vel_, d), a[d] = ps_.data(f_acc_, d);
+    for (int d = 0; d < kDim; ++d)
+        x[d] = ps_.data(f_pos_, d), v[d] = ps_.data(f_vel_, d), a[d] = ps_.data(f_acc_, d);
     const double* rho = ps_.data(f_rho_);
     const double* m = ps_.data(f_mass_);
     const double* s[6] = {};
@@ -724,7 +771,8 @@ void Engine::forces() {
         for (int d = 0; d < kDim; ++d) xi[d] = x[d][i], vi[d] = v[d][i];
         const double rhoi = rho[i], iri2 = 1.0 / (rhoi * rhoi);
         for (int p = 0; p < kDim; ++p)
-            for (int q = 0; q < kDim; ++q) si[p][q] = (SO ? SO[4 * i + 2 * p + q] : s[kVoigt[p][q]][i]) * iri2;
+            for (int q = 0; q < kDim; ++q)
+                si[p][q] = (SO ? SO[4 * i + 2 * p + q] : s[kVoigt[p][q]][i]) * iri2;
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
             const std::uint32_t j = nbr[k];
             double dx[kDim], r2 = 0;
@@ -759,7 +807,8 @@ void Engine::forces() {
                                       B[1][j] * gw[0] + B[3][j] * gw[1]};
                 for (int p = 0; p < kDim; ++p)
                     for (int q = 0; q < kDim; ++q)
-                        t_c[p] += si[p][q] * gi[q] + (SO ? SO[4 * j + 2 * p + q] : s[kVoigt[p][q]][j]) * irj2 * gj[q];
+                        t_c[p] += si[p][q] * gi[q] +
+                                  (SO ? SO[4 * j + 2 * p + q] : s[kVoigt[p][q]][j]) * irj2 * gj[q];
                 for (int p = 0; p < kDim; ++p)
                     for (int q = 0; q < kDim; ++q) T[p][q] = 0.0;
             } else {
@@ -770,7 +819,8 @@ void Engine::forces() {
                 static_assert(kDim == 2, "artificial stress is written for 2D");
                 const double qt = r * as_inv_dr;
                 const auto it = static_cast<std::size_t>(qt);
-                const double fn = as_tab[it] + (qt - static_cast<double>(it)) * (as_tab[it + 1] - as_tab[it]);
+                const double fn =
+                    as_tab[it] + (qt - static_cast<double>(it)) * (as_tab[it + 1] - as_tab[it]);
                 T[0][0] += fn * (R[0][i] + R[0][j]);
                 T[1][1] += fn * (R[1][i] + R[1][j]);
                 T[0][1] += fn * (R[2][i] + R[2][j]);
@@ -912,20 +962,26 @@ void Engine::dispatch_forces() {
                 morris ? forces<S, false, true, false>() : forces<S, false, false, false>();
         }
     };
-    if (case_.kernel == KernelType::cubic_spline) go(CubicSpline{});
-    else go(WendlandC2{});
+    if (case_.kernel == KernelType::cubic_spline)
+        go(CubicSpline{});
+    else
+        go(WendlandC2{});
 }
 
 void Engine::dispatch_rates() {
     const bool morris = f_beta_ >= 0, xsph = f_xsph_ >= 0;
     auto go = [&](auto shape) {
         using S = decltype(shape);
-        if (xsph) morris ? rates<S, true, true>() : rates<S, false, true>();
-        else morris ? rates<S, true, false>() : rates<S, false, false>();
+        if (xsph)
+            morris ? rates<S, true, true>() : rates<S, false, true>();
+        else
+            morris ? rates<S, true, false>() : rates<S, false, false>();
         if (second_order_) second_order_rates<S>();
     };
-    if (case_.kernel == KernelType::cubic_spline) go(CubicSpline{});
-    else go(WendlandC2{});
+    if (case_.kernel == KernelType::cubic_spline)
+        go(CubicSpline{});
+    else
+        go(WendlandC2{});
 }
 
 // R_i of the artificial stress (Gray, Monaghan & Swift 2001, eqs. 23-25): in the principal
@@ -1047,8 +1103,9 @@ void Engine::report_nonfinite(const char* what, FieldId f) const {
         for (int k = 0; k < ps_.components(f); ++k) ok = ok && std::isfinite(ps_.data(f, k)[i]);
         if (!ok) {
             std::ostringstream os;
-            os << "non-finite " << what << " at t = " << t_ << " s, step " << stats_.steps << ", particle "
-               << ps_.id[i] << " at (" << ps_.data(f_pos_, 0)[i] << ", " << ps_.data(f_pos_, 1)[i] << ")";
+            os << "non-finite " << what << " at t = " << t_ << " s, step " << stats_.steps
+               << ", particle " << ps_.id[i] << " at (" << ps_.data(f_pos_, 0)[i] << ", "
+               << ps_.data(f_pos_, 1)[i] << ")";
             throw NumericalError(os.str());
         }
     }
@@ -1081,8 +1138,10 @@ void Engine::update_stress() {
                 s[3][i] = sxy + dt * w * (syy - sxx);
             } else {
                 Sym3 t{s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i]};
-                jaumann_rotate(t, 0.5 * (L[1][i] - L[3][i]), 0.5 * (L[2][i] - L[6][i]), 0.5 * (L[5][i] - L[7][i]), dt);
-                s[0][i] = t.xx, s[1][i] = t.yy, s[2][i] = t.zz, s[3][i] = t.xy, s[4][i] = t.xz, s[5][i] = t.yz;
+                jaumann_rotate(t, 0.5 * (L[1][i] - L[3][i]), 0.5 * (L[2][i] - L[6][i]),
+                               0.5 * (L[5][i] - L[7][i]), dt);
+                s[0][i] = t.xx, s[1][i] = t.yy, s[2][i] = t.zz, s[3][i] = t.xy, s[4][i] = t.xz,
+                s[5][i] = t.yz;
             }
         }
         b.index = idx;
@@ -1149,12 +1208,14 @@ void Engine::drift() {
             if (!is_dynamic(kind[i])) continue;
             double v2 = 0;
             bool out = false;
-            for (int d = 0; d < kDim; ++d) v2 += v[d][i] * v[d][i], out = out || x[d][i] < lo[d] || x[d][i] > hi[d];
+            for (int d = 0; d < kDim; ++d)
+                v2 += v[d][i] * v[d][i], out = out || x[d][i] < lo[d] || x[d][i] > hi[d];
             if (out || std::sqrt(v2) > 10.0 * c_max_) {
                 std::ostringstream os;
-                os << (out ? "particle left the domain" : "velocity blow-up (|v| > 10 c_p)") << " at t = " << t_
-                   << " s, step " << stats_.steps << ", particle " << ps_.id[i] << " at (" << x[0][i] << ", "
-                   << x[1][i] << "), |v| = " << std::sqrt(v2) << " m/s";
+                os << (out ? "particle left the domain" : "velocity blow-up (|v| > 10 c_p)")
+                   << " at t = " << t_ << " s, step " << stats_.steps << ", particle " << ps_.id[i]
+                   << " at (" << x[0][i] << ", " << x[1][i] << "), |v| = " << std::sqrt(v2)
+                   << " m/s";
                 throw NumericalError(os.str());
             }
         }
@@ -1179,8 +1240,8 @@ void Engine::check_state() {
             if (!std::isfinite(sum)) {
                 std::ostringstream os;
                 os << "non-finite stress from the constitutive model of material '"
-                   << case_.materials[ps_.material[i]].name << "' at t = " << t_ << " s, step " << stats_.steps
-                   << ", particle " << ps_.id[i];
+                   << case_.materials[ps_.material[i]].name << "' at t = " << t_ << " s, step "
+                   << stats_.steps << ", particle " << ps_.id[i];
                 throw NumericalError(os.str());
             }
         }
@@ -1194,10 +1255,14 @@ void Engine::boundary_phase(unsigned phase) {
         if (!(b.phases & phase)) continue;
         // Positions after the drift belong to t + dt; everything before to t.
         const double t = phase == kPhasePostIntegration ? t_ + dt_ : t_;
-        const BoundaryStep st{ps_, search_->list(), kernel, b.own, t, dt_, case_.gravity, motion_, base_motion(t)};
-        if (phase == kPhasePreInteraction) b.impl->pre_interaction(st);
-        else if (phase == kPhaseAfterKick) b.impl->after_kick(st);
-        else b.impl->post_integration(st);
+        const BoundaryStep st{ps_, search_->list(), kernel,  b.own,         t,
+                              dt_, case_.gravity,   motion_, base_motion(t)};
+        if (phase == kPhasePreInteraction)
+            b.impl->pre_interaction(st);
+        else if (phase == kPhaseAfterKick)
+            b.impl->after_kick(st);
+        else
+            b.impl->post_integration(st);
     }
 }
 
@@ -1213,7 +1278,8 @@ void Engine::step(double until) {
     boundary_phase(kPhaseAfterKick);
     dispatch_rates();
     update_stress();
-    if (regularise_ && (stats_.steps + 1) % case_.stabilisation.regularisation_every == 0) regularise_stress();
+    if (regularise_ && (stats_.steps + 1) % case_.stabilisation.regularisation_every == 0)
+        regularise_stress();
     check_state();
     drift();
     boundary_phase(kPhasePostIntegration);
@@ -1304,7 +1370,8 @@ void Engine::load_state(std::span<const std::uint8_t> in) {
             for (std::size_t k = 0; k < n; ++k) {
                 if (id[k] >= n || seen[id[k]]++) mismatch("particle ids are not a permutation");
                 const std::uint32_t i = where[id[k]];
-                if (kind[k] != ps_.kind[i] || material[k] != ps_.material[i] || group[k] != ps_.group[i])
+                if (kind[k] != ps_.kind[i] || material[k] != ps_.material[i] ||
+                    group[k] != ps_.group[i])
                     mismatch("particle " + std::to_string(id[k]) +
                              " differs from the case's (kind, material or body)");
             }
@@ -1505,34 +1572,48 @@ namespace seisph {
 std::string Engine::plan() const {
     std::ostringstream os;
     os.precision(4);
-    os << "particles: " << ps_.size() << " (soil " << count(Kind::soil) << ", wall " << count(Kind::wall)
-       << ", fixity " << count(Kind::fixity) << ", free_field " << count(Kind::free_field) << ")\n";
+    os << "particles: " << ps_.size() << " (soil " << count(Kind::soil) << ", wall "
+       << count(Kind::wall) << ", fixity " << count(Kind::fixity) << ", free_field "
+       << count(Kind::free_field) << ")\n";
     os << "kernel: " << kernel_name(case_.kernel) << ", h = " << h_ << " m (" << case_.h_factor
        << " dx), support " << 2 * h_ << " m, Verlet skin " << case_.skin_factor * h_ << " m\n";
     os << "P-wave speed (max over models): " << c_max_ << " m/s; ";
-    if (case_.fixed_dt) os << "fixed dt = " << *case_.fixed_dt << " s\n";
-    else os << "adaptive dt = " << case_.cfl << " h/(c_p + |v|max) = " << case_.cfl * h_ / c_max_ << " s at rest\n";
+    if (case_.fixed_dt)
+        os << "fixed dt = " << *case_.fixed_dt << " s\n";
+    else
+        os << "adaptive dt = " << case_.cfl << " h/(c_p + |v|max) = " << case_.cfl * h_ / c_max_
+           << " s at rest\n";
     {
         const double np = static_cast<double>(std::max<std::size_t>(1, ps_.size()));
-        // The pair cache (F per listed pair, float) is allocated at the first step: count it as it will be.
-        const std::size_t lists = search_->list().bytes(), pairs = search_->list().index.size() * sizeof(float);
+        // The pair cache (F per listed pair, float) is allocated at the first step: count it as it
+        // will be.
+        const std::size_t lists = search_->list().bytes(),
+                          pairs = search_->list().index.size() * sizeof(float);
         // So are the second-order correction's buffers (6 + 8 + 4 + 4 doubles per particle).
-        const std::size_t so = second_order_ && so_T_.empty() ? 22 * sizeof(double) * ps_.size() : 0;
-        const std::size_t other = bytes() + so - ps_.bytes() - lists - pair_f_.capacity() * sizeof(float);
-        os << "memory: " << std::lround((ps_.bytes() + lists + pairs + other) / np) << " bytes per particle (fields "
-           << std::lround(ps_.bytes() / np) << ", neighbour lists " << std::lround(lists / np) << ", pair cache "
-           << std::lround(pairs / np) << ", cells and other " << std::lround(other / np)
-           << "; " << std::setprecision(3) << search_->list().index.size() / np << " neighbours per particle)\n";
+        const std::size_t so =
+            second_order_ && so_T_.empty() ? 22 * sizeof(double) * ps_.size() : 0;
+        const std::size_t other =
+            bytes() + so - ps_.bytes() - lists - pair_f_.capacity() * sizeof(float);
+        os << "memory: " << std::lround((ps_.bytes() + lists + pairs + other) / np)
+           << " bytes per particle (fields " << std::lround(ps_.bytes() / np)
+           << ", neighbour lists " << std::lround(lists / np) << ", pair cache "
+           << std::lround(pairs / np) << ", cells and other " << std::lround(other / np) << "; "
+           << std::setprecision(3) << search_->list().index.size() / np
+           << " neighbours per particle)\n";
         os << "fields:";
         for (FieldId f = 0; f < ps_.field_count(); ++f)
-            os << ' ' << ps_.name(f) << (ps_.components(f) > 1 ? std::string("[").append(std::to_string(ps_.components(f))).append("]") : std::string());
+            os << ' ' << ps_.name(f)
+               << (ps_.components(f) > 1
+                       ? std::string("[").append(std::to_string(ps_.components(f))).append("]")
+                       : std::string());
         os << "\n";
     }
     for (const auto& b : boundary_plans_) os << "boundary " << b << "\n";
     double t0 = 0;
     for (std::size_t s = 0; s < case_.stages.size(); ++s) {
         const auto& st = case_.stages[s];
-        os << "stage " << s + 1 << " '" << st.name << "': t = " << t0 << " .. " << t0 + st.duration << " s\n";
+        os << "stage " << s + 1 << " '" << st.name << "': t = " << t0 << " .. " << t0 + st.duration
+           << " s\n";
         t0 += st.duration;
         os << "  1. neighbour search (cell lists, rebuilt when a particle moved > skin/2)\n";
         int k = 2;
@@ -1545,34 +1626,46 @@ std::string Engine::plan() const {
             os << "\n";
         }
         if (f_kc_ >= 0)
-            os << "  " << k++
-               << ". kernel-gradient correction matrices C^-1 (momentum_correction)"
-               << (second_order_ ? ", second-order moments T and the adjoint stress S = sigma - R / V" : "") << "\n";
+            os << "  " << k++ << ". kernel-gradient correction matrices C^-1 (momentum_correction)"
+               << (second_order_
+                       ? ", second-order moments T and the adjoint stress S = sigma - R / V"
+                       : "")
+               << "\n";
         os << "  " << k++ << ". forces: momentum (eq. 5) from sigma_n"
            << (f_kc_ >= 0 ? " with corrected kernel gradients" : "")
            << ", artificial viscosity alpha = " << case_.av_alpha << ", beta = " << case_.av_beta
            << ", gravity (" << case_.gravity[0] << ", " << case_.gravity[kDim - 1] << ") m/s^2\n";
         os << "  " << k++ << ". kick: v += dt a";
-        if (st.damping_critical) os << ", damping \"critical\" (2 omega_1 of the deepest column's shear mode)";
-        else if (st.damping > 0) os << ", damping " << st.damping << " 1/s";
-        else os << ", no damping";
+        if (st.damping_critical)
+            os << ", damping \"critical\" (2 omega_1 of the deepest column's shear mode)";
+        else if (st.damping > 0)
+            os << ", damping " << st.damping << " 1/s";
+        else
+            os << ", no damping";
         os << "\n";
         bool mid = false;
         for (const auto& b : boundaries_) mid = mid || (b.phases & kPhaseAfterKick);
         if (mid) os << "  " << k++ << ". boundaries, virtual velocity from the kicked soil\n";
         os << "  " << k++ << ". rates: velocity gradient and continuity (eq. 4) from v_{n+1}"
-           << (second_order_ ? ", second-order correction L - T : grad L / 2 (second_order_correction)" : "") << "\n";
+           << (second_order_
+                   ? ", second-order correction L - T : grad L / 2 (second_order_correction)"
+                   : "")
+           << "\n";
         os << "  " << k++ << ". stress: Jaumann rotation, then";
         for (std::size_t m = 0; m < case_.materials.size(); ++m) {
             std::string want = case_.materials[m].model;
-            if (auto it = st.models.find(case_.materials[m].name); it != st.models.end()) want = it->second;
+            if (auto it = st.models.find(case_.materials[m].name); it != st.models.end())
+                want = it->second;
             os << ' ' << case_.materials[m].name << " -> " << want;
         }
         os << "\n  " << k++ << ". drift: x += dt v_{n+1}, rho += dt drho (symplectic Euler)\n";
         bool post = false;
         for (const auto& b : boundaries_) post = post || (b.phases & kPhasePostIntegration);
         if (post) os << "  " << k++ << ". boundaries, motion\n";
-        os << "  ground motion: " << (st.ground_motion.empty() ? std::string("none (base-motion phase skipped)") : st.ground_motion) << "\n";
+        os << "  ground motion: "
+           << (st.ground_motion.empty() ? std::string("none (base-motion phase skipped)")
+                                        : st.ground_motion)
+           << "\n";
         if (st.stop_at_rest > 0)
             os << "  early stop (stop_at_rest): the stage ends once the soil's kinetic energy has "
                   "stayed below "
@@ -1587,10 +1680,18 @@ std::string Engine::plan() const {
         if (case_.stabilisation.as_form == "consistent") os << ", consistent: f^n - " << as_kappa_;
         os << ")";
     }
-    os << "; stress regularisation " << (regularise_ ? std::string(case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS") + " every " + std::to_string(case_.stabilisation.regularisation_every) + " steps" : std::string("off"));
-    os << "; XSPH " << (f_xsph_ >= 0 ? "epsilon " + std::to_string(case_.stabilisation.xsph) : std::string("off"));
-    os << "; eq. 11 boundary velocity " << (f_beta_ >= 0 ? "on" : "off (no fixity particles)") << "\n";
-    if (case_.initial.stress == "k0") os << "initial stress: K0 (direct geostatic initialisation)\n";
+    os << "; stress regularisation "
+       << (regularise_
+               ? std::string(case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS") +
+                     " every " + std::to_string(case_.stabilisation.regularisation_every) + " steps"
+               : std::string("off"));
+    os << "; XSPH "
+       << (f_xsph_ >= 0 ? "epsilon " + std::to_string(case_.stabilisation.xsph)
+                        : std::string("off"));
+    os << "; eq. 11 boundary velocity " << (f_beta_ >= 0 ? "on" : "off (no fixity particles)")
+       << "\n";
+    if (case_.initial.stress == "k0")
+        os << "initial stress: K0 (direct geostatic initialisation)\n";
     if (case_.output.checkpoint_interval > 0 || case_.output.checkpoint_wall_s > 0) {
         os << "checkpoints: RUN_DIR/checkpoint.bin";
         if (case_.output.checkpoint_interval > 0)
@@ -1602,7 +1703,8 @@ std::string Engine::plan() const {
         os << "checkpoints: on SIGINT/SIGTERM only (set [output] checkpoint_interval for periodic "
               "ones)\n";
     }
-    if (case_.verification.kind != "none") os << "verification: " << case_.verification.kind << "\n";
+    if (case_.verification.kind != "none")
+        os << "verification: " << case_.verification.kind << "\n";
     return os.str();
 }
 

@@ -20,17 +20,21 @@ bool point_in_polygon(const Vec& p, const std::vector<Vec>& poly) {
     for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
         const Vec& a = poly[i];
         const Vec& b = poly[j];
-        if ((a[1] > p[1]) != (b[1] > p[1]) && p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0])
+        if ((a[1] > p[1]) != (b[1] > p[1]) &&
+            p[0] < (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1]) + a[0])
             inside = !inside;
     }
     return inside;
 }
 
-std::vector<Vec> slope_polygon(double height, double angle, double crest, double toe, double base, double x0) {
+std::vector<Vec> slope_polygon(double height, double angle, double crest, double toe, double base,
+                               double x0) {
     const double run = height / std::tan(angle);
     const double right = x0 + toe + run + crest;
     if (base > 0)
-        return {{x0, 0.0}, {right, 0.0}, {right, base + height}, {x0 + toe + run, base + height}, {x0 + toe, base}, {x0, base}};
+        return {
+            {x0, 0.0},        {right, 0.0}, {right, base + height}, {x0 + toe + run, base + height},
+            {x0 + toe, base}, {x0, base}};
     return {{x0 + toe, 0.0}, {right, 0.0}, {right, height}, {x0 + toe + run, height}};
 }
 
@@ -49,8 +53,10 @@ std::vector<Vec> fill_polygon(const std::vector<Vec>& poly, double dx) {
     // A tiny tolerance keeps a rectangle [0, 1] with dx = 0.1 at exactly 10 columns
     // regardless of round-off in the bounds.
     const double eps = 1e-9 * dx;
-    const long i0 = static_cast<long>(std::floor((lo[0] + eps) / dx)), i1 = static_cast<long>(std::ceil((hi[0] - eps) / dx));
-    const long j0 = static_cast<long>(std::floor((lo[1] + eps) / dx)), j1 = static_cast<long>(std::ceil((hi[1] - eps) / dx));
+    const long i0 = static_cast<long>(std::floor((lo[0] + eps) / dx)),
+               i1 = static_cast<long>(std::ceil((hi[0] - eps) / dx));
+    const long j0 = static_cast<long>(std::floor((lo[1] + eps) / dx)),
+               j1 = static_cast<long>(std::ceil((hi[1] - eps) / dx));
     for (long j = j0; j < j1; ++j)
         for (long i = i0; i < i1; ++i) {
             Vec p{};

@@ -28,16 +28,25 @@ void escape(std::string& out, const std::string& s) {
     out += '"';
     for (char c : s) {
         switch (c) {
-            case '"': out += "\\\""; break;
-            case '\\': out += "\\\\"; break;
-            case '\n': out += "\\n"; break;
-            case '\t': out += "\\t"; break;
+            case '"':
+                out += "\\\"";
+                break;
+            case '\\':
+                out += "\\\\";
+                break;
+            case '\n':
+                out += "\\n";
+                break;
+            case '\t':
+                out += "\\t";
+                break;
             default:
                 if (static_cast<unsigned char>(c) < 0x20) {
                     char buf[8];
                     std::snprintf(buf, sizeof buf, "\\u%04x", c);
                     out += buf;
-                } else out += c;
+                } else
+                    out += c;
         }
     }
     out += '"';
@@ -47,10 +56,13 @@ void escape(std::string& out, const std::string& s) {
 void Json::write(std::string& out, int indent, int depth) const {
     const std::string pad(indent * (depth + 1), ' '), pad0(indent * depth, ' ');
     const char* nl = indent > 0 ? "\n" : "";
-    if (std::holds_alternative<std::nullptr_t>(v_)) out += "null";
-    else if (auto* b = std::get_if<bool>(&v_)) out += *b ? "true" : "false";
+    if (std::holds_alternative<std::nullptr_t>(v_))
+        out += "null";
+    else if (auto* b = std::get_if<bool>(&v_))
+        out += *b ? "true" : "false";
     else if (auto* d = std::get_if<double>(&v_)) {
-        if (!std::isfinite(*d)) out += "null";  // JSON has no NaN; a NaN never reaches a file as a number
+        if (!std::isfinite(*d))
+            out += "null";  // JSON has no NaN; a NaN never reaches a file as a number
         else {
             // Ten significant digits; integral values (also those the rounding makes integral)
             // in integer form, so that what is read back writes the same text again.
@@ -60,12 +72,18 @@ void Json::write(std::string& out, int indent, int depth) const {
                 std::snprintf(buf, sizeof buf, "%.10g", v);
                 v = std::strtod(buf, nullptr);
             }
-            if (v == std::floor(v) && std::abs(v) < 1e15) out += std::to_string(static_cast<long long>(v));
-            else out += buf;
+            if (v == std::floor(v) && std::abs(v) < 1e15)
+                out += std::to_string(static_cast<long long>(v));
+            else
+                out += buf;
         }
-    } else if (auto* s = std::get_if<std::string>(&v_)) escape(out, *s);
+    } else if (auto* s = std::get_if<std::string>(&v_))
+        escape(out, *s);
     else if (auto* a = std::get_if<Array>(&v_)) {
-        if (a->empty()) { out += "[]"; return; }
+        if (a->empty()) {
+            out += "[]";
+            return;
+        }
         out += "[";
         out += nl;
         for (std::size_t i = 0; i < a->size(); ++i) {
@@ -77,7 +95,10 @@ void Json::write(std::string& out, int indent, int depth) const {
         out += pad0 + "]";
     } else {
         const auto& o = std::get<Object>(v_);
-        if (o.empty()) { out += "{}"; return; }
+        if (o.empty()) {
+            out += "{}";
+            return;
+        }
         out += "{";
         out += nl;
         for (std::size_t i = 0; i < o.size(); ++i) {
@@ -128,9 +149,13 @@ double Json::number_at(const std::string& path) const {
     return v ? v->number() : NAN;
 }
 
-const std::string* Json::string() const { return std::get_if<std::string>(&v_); }
+const std::string* Json::string() const {
+    return std::get_if<std::string>(&v_);
+}
 
-const Json::Object* Json::members() const { return std::get_if<Object>(&v_); }
+const Json::Object* Json::members() const {
+    return std::get_if<Object>(&v_);
+}
 
 double Json::number() const {
     if (auto* d = std::get_if<double>(&v_)) return *d;

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double sq(double v) { return v * v; }
+double sq(double v) {
+    return v * v;
+}
 
 // Length scale of the section, for tolerances that must not depend on the units' size.
 double section_scale(const SlopeSection& s) {
@@ -25,7 +27,8 @@ double section_scale(const SlopeSection& s) {
 
 double distance_to_segment(double px, double py, const SectionPoint& a, const SectionPoint& b) {
     const double dx = b.x - a.x, dy = b.y - a.y;
-    const double t = std::clamp(((px - a.x) * dx + (py - a.y) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+    const double t =
+        std::clamp(((px - a.x) * dx + (py - a.y) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
     return std::hypot(px - (a.x + t * dx), py - (a.y + t * dy));
 }
 
@@ -67,8 +70,7 @@ struct Slice {
 // ------------------------------------------------------------------ SlopeSection
 
 SlopeSection SlopeSection::simple(double H, double beta, double gamma, double c, double phi,
-                                  double foundation_depth, double toe_length,
-                                  double crest_length) {
+                                  double foundation_depth, double toe_length, double crest_length) {
     if (!(H > 0) || !(beta > 0 && beta < std::numbers::pi / 2))
         throw InputError("SlopeSection::simple: need H > 0 and 0 < beta < 90 deg");
     if (toe_length <= 0) toe_length = 3 * H;
@@ -86,7 +88,8 @@ void SlopeSection::validate() const {
     if (surface.size() < 2) throw InputError("slope section: the surface needs at least 2 points");
     for (std::size_t i = 0; i < surface.size(); ++i) {
         if (!std::isfinite(surface[i].x) || !std::isfinite(surface[i].y))
-            throw InputError("slope section: surface point " + std::to_string(i) + " is not finite");
+            throw InputError("slope section: surface point " + std::to_string(i) +
+                             " is not finite");
         if (i > 0 && !(surface[i].x > surface[i - 1].x))
             throw InputError("slope section: surface x must increase strictly (point " +
                              std::to_string(i) + ")");
@@ -147,12 +150,18 @@ SectionPoint SlopeSection::toe() const {
 
 const char* circle_status_name(CircleStatus s) {
     switch (s) {
-        case CircleStatus::ok: return "ok";
-        case CircleStatus::no_slip_mass: return "no_slip_mass";
-        case CircleStatus::below_base: return "below_base";
-        case CircleStatus::no_driving: return "no_driving";
-        case CircleStatus::small_m_alpha: return "small_m_alpha";
-        case CircleStatus::not_converged: return "not_converged";
+        case CircleStatus::ok:
+            return "ok";
+        case CircleStatus::no_slip_mass:
+            return "no_slip_mass";
+        case CircleStatus::below_base:
+            return "below_base";
+        case CircleStatus::no_driving:
+            return "no_driving";
+        case CircleStatus::small_m_alpha:
+            return "small_m_alpha";
+        case CircleStatus::not_converged:
+            return "not_converged";
     }
     return "?";
 }
@@ -241,7 +250,8 @@ BishopResult bishop_fs(const SlopeSection& slope, const SlipCircle& circle,
         return res;
     }
 
-    // Bishop (1955) simplified: m_alpha = cos a (1 + tan a tan phi / FS) = cos a + sin a tan phi / FS.
+    // Bishop (1955) simplified: m_alpha = cos a (1 + tan a tan phi / FS) = cos a + sin a tan phi /
+    // FS.
     const double tan_phi = std::tan(slope.phi);
     const auto resisting = [&](double fs, double* m_neg_min) {
         double sum = 0;
@@ -353,8 +363,9 @@ double yield_coefficient(const SlopeSection& slope, const BishopOptions& opt,
         BishopOptions o = opt;
         o.k_h = k;
         const BishopResult r = bishop_search(slope, o, search);
-        if (!r.ok()) throw NumericalError("yield_coefficient: no valid slip circle at k_h = " +
-                                          std::to_string(k));
+        if (!r.ok())
+            throw NumericalError("yield_coefficient: no valid slip circle at k_h = " +
+                                 std::to_string(k));
         return r.fs;
     };
     if (fs_at(0) <= 1) return 0;
@@ -379,7 +390,8 @@ double yield_coefficient(const SlopeSection& slope, const BishopOptions& opt, do
 
 double culmann_critical_height(double c, double gamma, double phi, double beta) {
     if (beta <= phi) return kInf;  // a planar wedge never slides: the slope stands at any height
-    // Culmann (1866), as in Taylor (1948): H_c = (4c/gamma) sin(beta) cos(phi) / (1 - cos(beta - phi)).
+    // Culmann (1866), as in Taylor (1948): H_c = (4c/gamma) sin(beta) cos(phi) / (1 - cos(beta -
+    // phi)).
     return 4 * c / gamma * std::sin(beta) * std::cos(phi) / (1 - std::cos(beta - phi));
 }
 

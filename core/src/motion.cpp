@@ -155,7 +155,8 @@ Series read_peer_at2(const std::filesystem::path& file) {
     if (!(dt > 0)) l.fail(4, "DT must be positive");
 
     Series s{dt, {}};
-    s.x.reserve(std::min(std::size_t(npts), std::size_t(1) << 20));  // a wrong NPTS is reported, not allocated
+    s.x.reserve(std::min(std::size_t(npts), std::size_t(1)
+                                                << 20));  // a wrong NPTS is reported, not allocated
     std::size_t last = 4;
     for (std::size_t i = 4; i < l.text.size(); ++i)
         for (const auto& tok : tokens(l.text[i])) {
@@ -319,7 +320,8 @@ std::vector<Biquad> butterworth_highpass(double corner_hz, double dt, int order)
 
 std::vector<Biquad> butterworth_lowpass(double corner_hz, double dt, int order) {
     if (!(corner_hz > 0) || !(corner_hz < 0.5 / dt))
-        throw InputError("low-pass corner " + num_text(corner_hz) + " Hz must lie in (0, " + num_text(0.5 / dt) +
+        throw InputError("low-pass corner " + num_text(corner_hz) + " Hz must lie in (0, " +
+                         num_text(0.5 / dt) +
                          ") Hz, below the Nyquist frequency of dt = " + num_text(dt) + " s");
     // The same bilinear transform as the high-pass, with the low-pass prototype.
     const double K = std::tan(pi * corner_hz * dt), K2 = K * K;
@@ -345,7 +347,8 @@ void lowpass_zero_phase(std::vector<double>& x, double dt, double corner_hz, int
     std::reverse(y.begin(), y.end());
     filter(sections, y);
     std::reverse(y.begin(), y.end());
-    std::copy(y.begin() + std::ptrdiff_t(pad), y.begin() + std::ptrdiff_t(pad + x.size()), x.begin());
+    std::copy(y.begin() + std::ptrdiff_t(pad), y.begin() + std::ptrdiff_t(pad + x.size()),
+              x.begin());
 }
 
 void filter(std::span<const Biquad> sections, std::vector<double>& x) {

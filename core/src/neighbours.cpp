@@ -34,7 +34,8 @@ template <class F>
 void for_neighbour_cells(const Grid& g, const std::array<long, kDim>& c,
                          const std::vector<std::uint32_t>& start, F&& f) {
     std::array<long, kDim> lo{}, hi{};
-    for (int d = 0; d < kDim; ++d) lo[d] = std::max(0L, c[d] - 1), hi[d] = std::min(g.n[d] - 1, c[d] + 1);
+    for (int d = 0; d < kDim; ++d)
+        lo[d] = std::max(0L, c[d] - 1), hi[d] = std::min(g.n[d] - 1, c[d] + 1);
     // Cells of one x-row are contiguous after the sort: one index range per row.
     std::array<long, kDim> row_lo = lo, row_hi = lo;
     row_hi[0] = hi[0];
@@ -107,7 +108,8 @@ void NeighbourSearch::rebuild(ParticleStore& ps, bool reorder) {
     for (int d = 0; d < kDim; ++d) cells *= std::floor((hi[d] - lo[d]) * g.inv_cell) + 1;
     if (!(cells <= static_cast<double>(16 * n + 1024))) {
         char buf[160];
-        std::snprintf(buf, sizeof buf, "neighbour grid too sparse: %zu particles spread over %.3g cells", n, cells);
+        std::snprintf(buf, sizeof buf,
+                      "neighbour grid too sparse: %zu particles spread over %.3g cells", n, cells);
         throw std::runtime_error(buf);
     }
     for (int d = 0; d < kDim; ++d) {
@@ -118,14 +120,16 @@ void NeighbourSearch::rebuild(ParticleStore& ps, bool reorder) {
     // Counting sort of the particles by cell.
     cell_of_.resize(n);
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) cell_of_[i] = static_cast<std::uint32_t>(g.flat(g.coords(x, i)));
+    for (std::size_t i = 0; i < n; ++i)
+        cell_of_[i] = static_cast<std::uint32_t>(g.flat(g.coords(x, i)));
     cell_start_.assign(g.total + 1, 0);
     for (std::size_t i = 0; i < n; ++i) ++cell_start_[cell_of_[i] + 1];
     for (long k = 0; k < g.total; ++k) cell_start_[k + 1] += cell_start_[k];
     order_.resize(n);
     {
         std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-        for (std::size_t i = 0; i < n; ++i) order_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+        for (std::size_t i = 0; i < n; ++i)
+            order_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
     }
     if (reorder) {
         ps.permute(order_);
@@ -178,8 +182,9 @@ void NeighbourSearch::rebuild(ParticleStore& ps, bool reorder) {
 }
 
 std::size_t NeighbourSearch::bytes() const {
-    return list_.bytes() + (order_.capacity() + cell_of_.capacity() + cell_start_.capacity()) *
-                               sizeof(std::uint32_t) +
+    return list_.bytes() +
+           (order_.capacity() + cell_of_.capacity() + cell_start_.capacity()) *
+               sizeof(std::uint32_t) +
            pos_at_build_.capacity() * sizeof(double);
 }
 

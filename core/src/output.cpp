@@ -49,7 +49,8 @@ std::string base64(const std::vector<unsigned char>& in) {
     std::size_t i = 0;
     for (; i + 2 < in.size(); i += 3) {
         const unsigned v = in[i] << 16 | in[i + 1] << 8 | in[i + 2];
-        out += tbl[v >> 18 & 63], out += tbl[v >> 12 & 63], out += tbl[v >> 6 & 63], out += tbl[v & 63];
+        out += tbl[v >> 18 & 63], out += tbl[v >> 12 & 63], out += tbl[v >> 6 & 63],
+            out += tbl[v & 63];
     }
     if (i + 1 == in.size()) {
         const unsigned v = in[i] << 16;
@@ -71,9 +72,11 @@ std::string vtk_block(const std::vector<T>& data) {
 }
 
 template <class T>
-void vtk_array(std::ostringstream& os, const char* type, const std::string& name, int comps, const std::vector<T>& d) {
-    os << "<DataArray type=\"" << type << "\" Name=\"" << name << "\" NumberOfComponents=\"" << comps
-       << "\" format=\"binary\">\n" << vtk_block(d) << "\n</DataArray>\n";
+void vtk_array(std::ostringstream& os, const char* type, const std::string& name, int comps,
+               const std::vector<T>& d) {
+    os << "<DataArray type=\"" << type << "\" Name=\"" << name << "\" NumberOfComponents=\""
+       << comps << "\" format=\"binary\">\n"
+       << vtk_block(d) << "\n</DataArray>\n";
 }
 }  // namespace
 
@@ -104,8 +107,8 @@ void RunWriter::on_monitor_sample(const Engine& e) {
         base_.ax.push_back(b.acc[0]), base_.ay.push_back(b.acc[1]);
     }
     const ParticleStore& ps = e.particles();
-    const FieldId fp = ps.require(field::pos), fr = e.displacement_reference(), fv = ps.require(field::vel),
-                  fa = ps.require(field::acc);
+    const FieldId fp = ps.require(field::pos), fr = e.displacement_reference(),
+                  fv = ps.require(field::vel), fa = ps.require(field::acc);
     for (auto& m : monitors_) {
         const std::uint32_t i = e.index_of(m.particle_id);
         m.t.push_back(e.time());
@@ -129,28 +132,34 @@ void RunWriter::on_snapshot(const Engine& e) {
 
 void RunWriter::on_progress(const Engine& e, double fraction) {
     if (quiet_) return;
-    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    const double now =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
     const bool final = fraction >= 1.0;
     const double every = tty_ ? 0.5 : 10.0;
     if (!final && now - last_progress_wall_ < every) return;
     const double elapsed = now - last_progress_wall_;
-    const double rate = last_progress_wall_ > 0 ? (e.stats().steps - last_progress_steps_) / elapsed : 0;
+    const double rate =
+        last_progress_wall_ > 0 ? (e.stats().steps - last_progress_steps_) / elapsed : 0;
     last_progress_wall_ = now;
     last_progress_steps_ = e.stats().steps;
     const double left = e.end_time() - e.time();
     const double eta = rate > 0 && e.dt() > 0 ? left / e.dt() / rate : 0;
     char line[200];
-    std::snprintf(line, sizeof line, "t = %.4g / %.4g s  (%3.0f%%)  step %zu  dt %.3g s  %.0f steps/s  ETA %.0f s",
+    std::snprintf(line, sizeof line,
+                  "t = %.4g / %.4g s  (%3.0f%%)  step %zu  dt %.3g s  %.0f steps/s  ETA %.0f s",
                   e.time(), e.end_time(), 100 * fraction, e.stats().steps, e.dt(), rate, eta);
-    if (tty_) std::cerr << "\r" << line << "   " << (final ? "\n" : "") << std::flush;
-    else std::cerr << line << "\n";
+    if (tty_)
+        std::cerr << "\r" << line << "   " << (final ? "\n" : "") << std::flush;
+    else
+        std::cerr << line << "\n";
 }
 
 void RunWriter::write_vtu(const Engine& e, const fs::path& file) const {
     const ParticleStore& ps = e.particles();
     const std::size_t n = ps.size();
-    const FieldId fp = ps.require(field::pos), fr = e.displacement_reference(), fv = ps.require(field::vel),
-                  fs = ps.require(field::stress), frho = ps.require(field::rho);
+    const FieldId fp = ps.require(field::pos), fr = e.displacement_reference(),
+                  fv = ps.require(field::vel), fs = ps.require(field::stress),
+                  frho = ps.require(field::rho);
     std::vector<double> pts(3 * n, 0.0), u(3 * n, 0.0), v(3 * n, 0.0), stress(9 * n), rho(n);
     std::vector<std::int32_t> kind(n), mat(n), id(n), conn(n), offs(n);
     std::vector<std::uint8_t> types(n, 1);  // VTK_VERTEX
@@ -172,9 +181,11 @@ void RunWriter::write_vtu(const Engine& e, const fs::path& file) const {
         offs[i] = static_cast<std::int32_t>(i + 1);
     }
     std::ostringstream os;
-    os << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\" "
+    os << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+          "byte_order=\"LittleEndian\" "
           "header_type=\"UInt32\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\""
-       << n << "\" NumberOfCells=\"" << n << "\">\n<PointData Scalars=\"kind\" Vectors=\"displacement\">\n";
+       << n << "\" NumberOfCells=\"" << n
+       << "\">\n<PointData Scalars=\"kind\" Vectors=\"displacement\">\n";
     vtk_array(os, "Int32", "kind", 1, kind);
     vtk_array(os, "Int32", "material", 1, mat);
     vtk_array(os, "Int32", "id", 1, id);
@@ -208,10 +219,13 @@ void append_exact(std::string& out, double v) {
 
 void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResult& post) const {
     const ParticleStore& ps = e.particles();
-    const FieldId fp = ps.require(field::pos), f0 = ps.require(field::pos0), fr = e.displacement_reference(),
-                  fv = ps.require(field::vel), fs = ps.require(field::stress), frho = ps.require(field::rho);
+    const FieldId fp = ps.require(field::pos), f0 = ps.require(field::pos0),
+                  fr = e.displacement_reference(), fv = ps.require(field::vel),
+                  fs = ps.require(field::stress), frho = ps.require(field::rho);
     const FieldId fe = ps.find(field::eps_p);
-    std::string out = "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p,shear_strain,sheared,moved\n";
+    std::string out =
+        "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p,shear_strain,sheared,"
+        "moved\n";
     out.reserve(ps.size() * 250);
     char buf[512];
     // Rows in original id order: a user comparing two runs line by line expects that.
@@ -219,23 +233,27 @@ void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResul
     for (std::size_t i = 0; i < ps.size(); ++i) by_id[ps.id[i]] = static_cast<std::uint32_t>(i);
     for (std::size_t k = 0; k < by_id.size(); ++k) {
         const std::uint32_t i = by_id[k];
-        std::snprintf(buf, sizeof buf, "%u,%s,%s", ps.id[i], kind_name(ps.kind[i]), e.group_name(i).c_str());
+        std::snprintf(buf, sizeof buf, "%u,%s,%s", ps.id[i], kind_name(ps.kind[i]),
+                      e.group_name(i).c_str());
         out += buf;
-        for (double v : {ps.data(fp, 0)[i], ps.data(fp, 1)[i], ps.data(f0, 0)[i], ps.data(f0, 1)[i],
-                         ps.data(fp, 0)[i] - ps.data(fr, 0)[i], ps.data(fp, 1)[i] - ps.data(fr, 1)[i],
-                         ps.data(fv, 0)[i], ps.data(fv, 1)[i]})
+        for (double v :
+             {ps.data(fp, 0)[i], ps.data(fp, 1)[i], ps.data(f0, 0)[i], ps.data(f0, 1)[i],
+              ps.data(fp, 0)[i] - ps.data(fr, 0)[i], ps.data(fp, 1)[i] - ps.data(fr, 1)[i],
+              ps.data(fv, 0)[i], ps.data(fv, 1)[i]})
             out += ',', append_exact(out, v);
-        std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i], ps.data(fs, 0)[i],
-                      ps.data(fs, 1)[i], ps.data(fs, 2)[i], ps.data(fs, 3)[i]);
+        std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i],
+                      ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i], ps.data(fs, 3)[i]);
         out += buf;
         append_exact(out, fe >= 0 ? ps.data(fe)[i] : 0.0);
-        std::snprintf(buf, sizeof buf, ",%.6g,%d,%d\n", post.shear_strain[k], post.sheared[k], post.moved[k]);
+        std::snprintf(buf, sizeof buf, ",%.6g,%d,%d\n", post.shear_strain[k], post.sheared[k],
+                      post.moved[k]);
         out += buf;
     }
     write_file_atomic(file, out);
 }
 
-double peak_acceleration(const std::vector<double>& t, const std::vector<double>& v, double lowpass_hz) {
+double peak_acceleration(const std::vector<double>& t, const std::vector<double>& v,
+                         double lowpass_hz) {
     if (t.size() < 3) return 0.0;
     // Resample on a uniform grid (monitor samples follow the adaptive step), low-pass without
     // phase shift, then difference.
@@ -246,12 +264,14 @@ double peak_acceleration(const std::vector<double>& t, const std::vector<double>
     for (std::size_t k = 0; k < u.size(); ++k) {
         const double tk = t.front() + dt * static_cast<double>(k);
         while (j + 2 < t.size() && t[j + 1] < tk) ++j;
-        const double w = t[j + 1] > t[j] ? std::clamp((tk - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0) : 0.0;
+        const double w =
+            t[j + 1] > t[j] ? std::clamp((tk - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0) : 0.0;
         u[k] = (1 - w) * v[j] + w * v[j + 1];
     }
     if (lowpass_hz > 0 && lowpass_hz < 0.5 / dt) motion::lowpass_zero_phase(u, dt, lowpass_hz, 4);
     double peak = 0;
-    for (std::size_t k = 1; k < u.size(); ++k) peak = std::max(peak, std::abs((u[k] - u[k - 1]) / dt));
+    for (std::size_t k = 1; k < u.size(); ++k)
+        peak = std::max(peak, std::abs((u[k] - u[k - 1]) / dt));
     return peak;
 }
 
@@ -279,26 +299,33 @@ Json RunWriter::finish(const Engine& e, const std::string& status, const std::st
     // Metrics, slip surfaces and pictures from the same particle arrays `seisph post` reads
     // back from the files.
     const PostParticles pp = post_particles(e);
-    const PostResult post = post_process(e.config(), pp, monitors_, base_, slope_limit_equilibrium(e.config()));
+    const PostResult post =
+        post_process(e.config(), pp, monitors_, base_, slope_limit_equilibrium(e.config()));
     write_vtu(e, dir_ / "vtk" / "final.vtu");
     if (e.config().output.particles_csv) write_csv(e, dir_ / "particles" / "final.csv", post);
     write_monitors();
     write_post_files(dir_, e.config(), pp, monitors_, base_, post, status);
     {
         std::ostringstream pvd;
-        pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-        for (const auto& [t, f] : snapshots_) pvd << "<DataSet timestep=\"" << t << "\" file=\"" << f << "\"/>\n";
-        pvd << "<DataSet timestep=\"" << e.time() << "\" file=\"vtk/final.vtu\"/>\n</Collection>\n</VTKFile>\n";
+        pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" "
+               "version=\"0.1\">\n<Collection>\n";
+        for (const auto& [t, f] : snapshots_)
+            pvd << "<DataSet timestep=\"" << t << "\" file=\"" << f << "\"/>\n";
+        pvd << "<DataSet timestep=\"" << e.time()
+            << "\" file=\"vtk/final.vtu\"/>\n</Collection>\n</VTKFile>\n";
         write_file_atomic(dir_ / "case.pvd", pvd.str());
     }
     write_file_atomic(dir_ / "resolved.toml", e.config().resolved_toml);
-    if (status != "ok") verification_ = VerificationResult{};
+    if (status != "ok")
+        verification_ = VerificationResult{};
     else if (e.config().verification.kind == "harmonic_amplification")
         verification_ = verify_harmonic_amplification(e, monitors_, base_);
     else if (e.config().verification.kind == "resonance")
         verification_ = verify_resonance(e, monitors_, base_);
-    else verification_ = verify(e, monitors_);
-    const double out_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    else
+        verification_ = verify(e, monitors_);
+    const double out_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     Json j = Json::object();
     j["case"] = e.config().name;
@@ -315,7 +342,8 @@ Json RunWriter::finish(const Engine& e, const std::string& status, const std::st
     j["sim_time_s"] = st.sim_time;
     j["wall_s"] = st.wall_s;
     j["threads"] = omp_get_max_threads();
-    j["particle_steps_per_s"] = st.wall_s > 0 ? e.particles().size() * static_cast<double>(st.steps) / st.wall_s : 0.0;
+    j["particle_steps_per_s"] =
+        st.wall_s > 0 ? e.particles().size() * static_cast<double>(st.steps) / st.wall_s : 0.0;
     j["soil_particle_steps_per_s"] =
         st.wall_s > 0 ? st.dynamic_particles * static_cast<double>(st.steps) / st.wall_s : 0.0;
     j["peak_rss_bytes"] = peak_rss_bytes();
@@ -345,7 +373,8 @@ Json RunWriter::finish(const Engine& e, const std::string& status, const std::st
         if (k == PhaseTimers::output) v += out_s;
         j["timers"][PhaseTimers::names[k]] = v;
     }
-    for (PluginKind k : {PluginKind::constitutive, PluginKind::boundary, PluginKind::ground_motion}) {
+    for (PluginKind k :
+         {PluginKind::constitutive, PluginKind::boundary, PluginKind::ground_motion}) {
         Json::Array names;
         for (const auto& n : e.plugin_names(k)) names.emplace_back(n);
         j["plugins"][plugin_kind_name(k)] = Json(names);
@@ -363,13 +392,15 @@ namespace {
 void put_series(StateWriter& w, const MonitorSeries& m) {
     w.put_string(m.name);
     w.put(m.particle_id);
-    for (const auto* v : {&m.t, &m.x, &m.y, &m.ux, &m.uy, &m.vx, &m.vy, &m.ax, &m.ay}) w.put_vector(*v);
+    for (const auto* v : {&m.t, &m.x, &m.y, &m.ux, &m.uy, &m.vx, &m.vy, &m.ax, &m.ay})
+        w.put_vector(*v);
 }
 MonitorSeries get_series(StateReader& r) {
     MonitorSeries m;
     m.name = r.get_string();
     m.particle_id = r.get<std::uint32_t>();
-    for (auto* v : {&m.t, &m.x, &m.y, &m.ux, &m.uy, &m.vx, &m.vy, &m.ax, &m.ay}) *v = r.get_vector<double>();
+    for (auto* v : {&m.t, &m.x, &m.y, &m.ux, &m.uy, &m.vx, &m.vy, &m.ax, &m.ay})
+        *v = r.get_vector<double>();
     return m;
 }
 }  // namespace
@@ -387,13 +418,14 @@ void RunWriter::load_state(std::span<const std::uint8_t> in) {
     StateReader r{in};
     const auto n = r.get<std::uint64_t>();
     if (n != monitors_.size())
-        throw InputError("checkpoint does not fit this case: " + std::to_string(n) + " monitors recorded, " +
-                         std::to_string(monitors_.size()) + " in the case");
+        throw InputError("checkpoint does not fit this case: " + std::to_string(n) +
+                         " monitors recorded, " + std::to_string(monitors_.size()) +
+                         " in the case");
     for (auto& m : monitors_) {
         MonitorSeries s = get_series(r);
         if (s.name != m.name || s.particle_id != m.particle_id)
-            throw InputError("checkpoint does not fit this case: monitor '" + s.name + "' where the case has '" +
-                             m.name + "'");
+            throw InputError("checkpoint does not fit this case: monitor '" + s.name +
+                             "' where the case has '" + m.name + "'");
         m = std::move(s);
     }
     base_ = get_series(r);
@@ -403,7 +435,9 @@ void RunWriter::load_state(std::span<const std::uint8_t> in) {
         const double t = r.get<double>();
         snapshots_.emplace_back(t, r.get_string());
     }
-    if (!r.done()) throw InputError("checkpoint does not fit this case: unexpected bytes after the writer state");
+    if (!r.done())
+        throw InputError(
+            "checkpoint does not fit this case: unexpected bytes after the writer state");
 }
 
 }  // namespace seisph

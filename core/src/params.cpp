@@ -10,12 +10,18 @@ namespace seisph {
 
 const char* param_type_name(ParamType t) {
     switch (t) {
-        case ParamType::real: return "real";
-        case ParamType::integer: return "integer";
-        case ParamType::boolean: return "boolean";
-        case ParamType::string: return "string";
-        case ParamType::real_list: return "array of reals";
-        case ParamType::string_list: return "array of strings";
+        case ParamType::real:
+            return "real";
+        case ParamType::integer:
+            return "integer";
+        case ParamType::boolean:
+            return "boolean";
+        case ParamType::string:
+            return "string";
+        case ParamType::real_list:
+            return "array of reals";
+        case ParamType::string_list:
+            return "array of strings";
     }
     return "?";
 }
@@ -32,7 +38,11 @@ std::string num(double v) {
 std::string ParamSpec::range_text() const {
     const bool has_lo = std::isfinite(min), has_hi = std::isfinite(max);
     if (has_lo && has_hi)
-        return std::string(min_open ? "(" : "[").append(num(min)).append(", ").append(num(max)).append(max_open ? ")" : "]");
+        return std::string(min_open ? "(" : "[")
+            .append(num(min))
+            .append(", ")
+            .append(num(max))
+            .append(max_open ? ")" : "]");
     if (has_lo) return std::string(min_open ? "> " : ">= ").append(num(min));
     if (has_hi) return std::string(max_open ? "< " : "<= ").append(num(max));
     return "";
@@ -67,8 +77,8 @@ ParamSpec string_param(std::string name, std::optional<std::string> fallback,
     s.choices = std::move(choices), s.doc = std::move(doc);
     return s;
 }
-ParamSpec reals_param(std::string name, std::string unit, std::optional<std::vector<double>> fallback,
-                      int length, std::string doc) {
+ParamSpec reals_param(std::string name, std::string unit,
+                      std::optional<std::vector<double>> fallback, int length, std::string doc) {
     ParamSpec s;
     s.name = std::move(name), s.type = ParamType::real_list, s.unit = std::move(unit);
     if (fallback) s.fallback = *fallback;
@@ -94,8 +104,12 @@ double ParamValues::real(const std::string& name) const {
     if (auto* i = std::get_if<long long>(&v)) return static_cast<double>(*i);
     return std::get<double>(v);
 }
-long long ParamValues::integer(const std::string& name) const { return std::get<long long>(at(name)); }
-bool ParamValues::boolean(const std::string& name) const { return std::get<bool>(at(name)); }
+long long ParamValues::integer(const std::string& name) const {
+    return std::get<long long>(at(name));
+}
+bool ParamValues::boolean(const std::string& name) const {
+    return std::get<bool>(at(name));
+}
 const std::string& ParamValues::string(const std::string& name) const {
     return std::get<std::string>(at(name));
 }
@@ -132,9 +146,12 @@ std::string check_param(const ParamSpec& s, const ParamValue& v) {
         case ParamType::real:
         case ParamType::integer: {
             double x = 0;
-            if (auto* d = std::get_if<double>(&v)) x = *d;
-            else if (auto* i = std::get_if<long long>(&v)) x = static_cast<double>(*i);
-            else return std::string("expected a ") + param_type_name(s.type);
+            if (auto* d = std::get_if<double>(&v))
+                x = *d;
+            else if (auto* i = std::get_if<long long>(&v))
+                x = static_cast<double>(*i);
+            else
+                return std::string("expected a ") + param_type_name(s.type);
             if (s.type == ParamType::integer && !std::holds_alternative<long long>(v))
                 return "expected an integer";
             // Range checks are on the value as written (degrees stay degrees here).
@@ -164,7 +181,8 @@ std::string check_param(const ParamSpec& s, const ParamValue& v) {
             auto* l = std::get_if<std::vector<std::string>>(&v);
             if (!l) return "expected an array of strings";
             for (const auto& x : *l)
-                if (!is_choice(s, x)) return "\"" + x + "\" is not one of " + choices_text(s.choices);
+                if (!is_choice(s, x))
+                    return "\"" + x + "\" is not one of " + choices_text(s.choices);
             return "";
         }
     }
@@ -179,7 +197,8 @@ std::string nearest_name(const std::string& name, const std::vector<std::string>
         if (d < best_d) best_d = d, best = v;
     }
     // Suggest only when the name is plausibly a typo of the suggestion.
-    if (best_d == std::string::npos || best_d > std::max<std::size_t>(2, name.size() / 3)) return "";
+    if (best_d == std::string::npos || best_d > std::max<std::size_t>(2, name.size() / 3))
+        return "";
     return best;
 }
 
@@ -189,17 +208,21 @@ std::string format_value(const ParamValue& v) {
     std::visit(
         [&](const auto& x) {
             using T = std::decay_t<decltype(x)>;
-            if constexpr (std::is_same_v<T, bool>) os << (x ? "true" : "false");
-            else if constexpr (std::is_same_v<T, std::string>) os << '"' << x << '"';
+            if constexpr (std::is_same_v<T, bool>)
+                os << (x ? "true" : "false");
+            else if constexpr (std::is_same_v<T, std::string>)
+                os << '"' << x << '"';
             else if constexpr (std::is_same_v<T, std::vector<double>>) {
                 os << '[';
                 for (std::size_t i = 0; i < x.size(); ++i) os << (i ? ", " : "") << x[i];
                 os << ']';
             } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
                 os << '[';
-                for (std::size_t i = 0; i < x.size(); ++i) os << (i ? ", " : "") << '"' << x[i] << '"';
+                for (std::size_t i = 0; i < x.size(); ++i)
+                    os << (i ? ", " : "") << '"' << x[i] << '"';
                 os << ']';
-            } else os << x;
+            } else
+                os << x;
         },
         v);
     return os.str();

@@ -13,10 +13,14 @@ PluginError::~PluginError() = default;
 
 const char* kind_name(Kind k) {
     switch (k) {
-        case Kind::soil: return "soil";
-        case Kind::wall: return "wall";
-        case Kind::fixity: return "fixity";
-        case Kind::free_field: return "free_field";
+        case Kind::soil:
+            return "soil";
+        case Kind::wall:
+            return "wall";
+        case Kind::fixity:
+            return "fixity";
+        case Kind::free_field:
+            return "free_field";
     }
     return "unknown";
 }

@@ -632,8 +632,9 @@ static std::vector<std::string> row_fields(const std::string& line, std::size_t 
                                            const std::filesystem::path& file, std::size_t line_no) {
     auto f = split_csv(line);
     if (f.size() < columns)
-        throw InputError(file.string() + ":" + std::to_string(line_no) + ": " + std::to_string(f.size()) +
-                         " columns, the header has " + std::to_string(columns));
+        throw InputError(file.string() + ":" + std::to_string(line_no) + ": " +
+                         std::to_string(f.size()) + " columns, the header has " +
+                         std::to_string(columns));
     return f;
 }
 
@@ -1176,8 +1177,10 @@ PostResult post_process(const Case& c, const PostParticles& p,
         }
         double reach = 0;
         for (std::size_t col = 0, gap = 0; col < deposit.size(); ++col) {
-            if (deposit[col]) reach = static_cast<double>(col + 1) * c.dx, gap = 0;
-            else if (++gap > 1) break;
+            if (deposit[col])
+                reach = static_cast<double>(col + 1) * c.dx, gap = 0;
+            else if (++gap > 1)
+                break;
         }
         m["toe_runout_m"] = reach;
     }
@@ -1285,7 +1288,9 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
     os << "| influence_range_m (max horizontal displacement) | "
        << fmt(metric(m, "influence_range_m")) << " |\n";
     os << "| runout_m | " << fmt(metric(m, "runout_m")) << " |\n";
-    if (m.find("toe_runout_m")) os << "| toe_runout_m (deposit front beyond the toe) | " << fmt(metric(m, "toe_runout_m")) << " |\n";
+    if (m.find("toe_runout_m"))
+        os << "| toe_runout_m (deposit front beyond the toe) | " << fmt(metric(m, "toe_runout_m"))
+           << " |\n";
     if (const Json* fr = m.find("front_at_thickness_m"))
         for (double t : c.post.front_thickness) {
             const std::string key = value_key(t);
@@ -1480,11 +1485,14 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
         double peak[2] = {0, 0};
         for (const auto& m : monitors)
             for (std::size_t k = 0; k < m.t.size(); ++k)
-                peak[0] = std::max(peak[0], std::abs(m.vx[k])), peak[1] = std::max(peak[1], std::abs(m.vy[k]));
+                peak[0] = std::max(peak[0], std::abs(m.vx[k])),
+                peak[1] = std::max(peak[1], std::abs(m.vy[k]));
         const bool vertical = peak[1] > peak[0];
         std::vector<std::pair<std::string, std::vector<plot::Series>>> panels(3);
-        if (vertical) panels[0].first = "uy (m)", panels[1].first = "vy (m/s)", panels[2].first = "ay (m/s2)";
-        else panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s2)";
+        if (vertical)
+            panels[0].first = "uy (m)", panels[1].first = "vy (m/s)", panels[2].first = "ay (m/s2)";
+        else
+            panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s2)";
         std::vector<const MonitorSeries*> all;
         for (const auto& m : monitors) all.push_back(&m);
         if (shaken) all.push_back(&base);
@@ -1495,7 +1503,8 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
             panels[2].second.push_back({m.name, m.t, vertical ? m.ay : m.ax});
         }
         plot::LineSpec ls;
-        ls.title = c.name + ": monitor time histories (" + (vertical ? "vertical" : "horizontal") + ")";
+        ls.title =
+            c.name + ": monitor time histories (" + (vertical ? "vertical" : "horizontal") + ")";
         ls.x_label = "time (s)";
         ls.height = 900;
         plot::panels_png((dir / "monitors.png").string(), panels, ls);

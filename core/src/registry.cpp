@@ -15,9 +15,12 @@ namespace seisph {
 
 const char* plugin_kind_name(PluginKind k) {
     switch (k) {
-        case PluginKind::constitutive: return "constitutive";
-        case PluginKind::boundary: return "boundary";
-        case PluginKind::ground_motion: return "ground_motion";
+        case PluginKind::constitutive:
+            return "constitutive";
+        case PluginKind::boundary:
+            return "boundary";
+        case PluginKind::ground_motion:
+            return "ground_motion";
     }
     return "?";
 }
@@ -49,7 +52,9 @@ struct Registry::Loading {
     std::vector<std::string> added;
 };
 
-Registry::Registry() { set_search_path({}); }
+Registry::Registry() {
+    set_search_path({});
+}
 Registry::~Registry() = default;
 
 void Registry::set_search_path(std::vector<fs::path> dirs) {
@@ -57,10 +62,11 @@ void Registry::set_search_path(std::vector<fs::path> dirs) {
     for (const auto& dir : dirs) {
         std::error_code e0;
         if (!fs::is_directory(dir, e0))
-            throw InputError(std::string("--plugin-path ")
-                                 .append(dir.string())
-                                 .append(fs::exists(dir, e0) ? ": not a directory" : ": no such directory")
-                                 .append(" (it must name a folder holding seisph_<name>.so plugins)"));
+            throw InputError(
+                std::string("--plugin-path ")
+                    .append(dir.string())
+                    .append(fs::exists(dir, e0) ? ": not a directory" : ": no such directory")
+                    .append(" (it must name a folder holding seisph_<name>.so plugins)"));
     }
     path_ = std::move(dirs);
     if (const char* env = std::getenv("SEISPH_PLUGIN_PATH")) {
@@ -71,7 +77,8 @@ void Registry::set_search_path(std::vector<fs::path> dirs) {
     }
     boost::system::error_code ec;
     const auto exe = boost::dll::program_location(ec);
-    if (!ec) path_.push_back(fs::path(exe.parent_path().string()) / ".." / "lib" / "seisph" / "plugins");
+    if (!ec)
+        path_.push_back(fs::path(exe.parent_path().string()) / ".." / "lib" / "seisph" / "plugins");
     // Code is loaded only from directories that other users cannot write to: anyone who can
     // drop a library there could run code as the user of seisph.
     warnings_.clear();
@@ -79,9 +86,11 @@ void Registry::set_search_path(std::vector<fs::path> dirs) {
     for (const auto& dir : path_) {
         std::error_code e2;
         const auto st = fs::status(dir, e2);
-        if (!e2 && fs::is_directory(st) && (st.permissions() & fs::perms::others_write) != fs::perms::none) {
+        if (!e2 && fs::is_directory(st) &&
+            (st.permissions() & fs::perms::others_write) != fs::perms::none) {
             warnings_.push_back("plugin directory " + dir.string() +
-                                " is writable by other users and is not searched (remove the write bit: chmod o-w)");
+                                " is writable by other users and is not searched (remove the write "
+                                "bit: chmod o-w)");
             continue;
         }
         trusted.push_back(dir);
@@ -109,14 +118,15 @@ void Registry::load(const std::string& name) {
         if (fs::is_regular_file(file, ec)) {
             load_library(file);
             if (!entries_.count(name))
-                throw PluginError("plugin library " + file.string() + " did not register a plugin named '" +
-                                  name + "'");
+                throw PluginError("plugin library " + file.string() +
+                                  " did not register a plugin named '" + name + "'");
             return;
         }
     }
     const auto valid = available();
     std::string msg = "unknown plugin '" + name + "'";
-    if (auto near = nearest_name(name, valid); !near.empty()) msg += " (did you mean '" + near + "'?)";
+    if (auto near = nearest_name(name, valid); !near.empty())
+        msg += " (did you mean '" + near + "'?)";
     msg += ". Valid plugins are: ";
     for (std::size_t i = 0; i < valid.size(); ++i) msg += (i ? ", " : "") + valid[i];
     if (valid.empty()) msg += "(none found)";
@@ -132,16 +142,18 @@ void Registry::load_library(const fs::path& file) {
     auto lib = std::make_shared<boost::dll::shared_library>();
     boost::system::error_code ec;
     lib->load(boost::dll::fs::path(canonical.string()), boost::dll::load_mode::default_mode, ec);
-    if (ec) throw PluginError("cannot load plugin library " + canonical.string() + ": " + ec.message());
+    if (ec)
+        throw PluginError("cannot load plugin library " + canonical.string() + ": " + ec.message());
     if (!lib->has("seisph_plugin_api_version") || !lib->has("seisph_register_plugin"))
         throw PluginError("library " + canonical.string() +
                           " is not a seisph plugin (it does not export seisph_plugin_api_version "
                           "and seisph_register_plugin)");
     const int version = lib->get<int()>("seisph_plugin_api_version")();
     if (version != kPluginApiVersion)
-        throw PluginError("plugin library " + canonical.string() + " was built for plugin API version " +
-                          std::to_string(version) + ", this seisph provides version " +
-                          std::to_string(kPluginApiVersion) + "; rebuild the plugin against this seisph");
+        throw PluginError("plugin library " + canonical.string() +
+                          " was built for plugin API version " + std::to_string(version) +
+                          ", this seisph provides version " + std::to_string(kPluginApiVersion) +
+                          "; rebuild the plugin against this seisph");
     Loading loading{lib, canonical, {}};
     loading_ = &loading;
     try {
@@ -149,11 +161,13 @@ void Registry::load_library(const fs::path& file) {
     } catch (const std::exception& e) {
         loading_ = nullptr;
         for (const auto& n : loading.added) entries_.erase(n);
-        throw PluginError("plugin library " + canonical.string() + " failed while registering: " + e.what());
+        throw PluginError("plugin library " + canonical.string() +
+                          " failed while registering: " + e.what());
     } catch (...) {
         loading_ = nullptr;
         for (const auto& n : loading.added) entries_.erase(n);
-        throw PluginError("plugin library " + canonical.string() + " threw a non-standard exception while registering");
+        throw PluginError("plugin library " + canonical.string() +
+                          " threw a non-standard exception while registering");
     }
     loading_ = nullptr;
     for (const auto& n : loading.added) loaded_files_[n] = canonical;
@@ -164,14 +178,15 @@ void Registry::load_all() {
     for (const auto& name : available()) load(name);
 }
 
-void Registry::add(PluginKind kind, std::string name, std::string doc, std::vector<ParamSpec> params,
-                   std::shared_ptr<void> factory) {
+void Registry::add(PluginKind kind, std::string name, std::string doc,
+                   std::vector<ParamSpec> params, std::shared_ptr<void> factory) {
     if (entries_.count(name))
         throw PluginError("two plugins are named '" + name + "' (" +
                           entries_.at(name)->descriptor.library.string() + " and " +
                           (loading_ ? loading_->file.string() : std::string("built-in")) + ")");
     auto e = std::make_unique<Entry>();
-    e->descriptor = {kind, name, std::move(doc), std::move(params), loading_ ? loading_->file : fs::path{}};
+    e->descriptor = {kind, name, std::move(doc), std::move(params),
+                     loading_ ? loading_->file : fs::path{}};
     e->library = loading_ ? loading_->library : nullptr;
     e->factory = std::move(factory);
     if (loading_) loading_->added.push_back(name);
@@ -194,7 +209,9 @@ void Registry::add_ground_motion(std::string name, std::string doc, std::vector<
         std::make_shared<Factory<GroundMotion>>(std::move(make)));
 }
 
-bool Registry::has(const std::string& name) const { return entries_.count(name) != 0; }
+bool Registry::has(const std::string& name) const {
+    return entries_.count(name) != 0;
+}
 
 const PluginDescriptor& Registry::describe(const std::string& name) const {
     auto it = entries_.find(name);
@@ -242,16 +259,20 @@ std::shared_ptr<T> make_object(const std::string& name, const Factory<T>& f, con
 std::shared_ptr<ConstitutiveModel> Registry::make_constitutive(const std::string& name,
                                                                const ParamValues& params) {
     Entry& e = entry(name, PluginKind::constitutive);
-    return make_object(name, *std::static_pointer_cast<Factory<ConstitutiveModel>>(e.factory), params, e.library);
+    return make_object(name, *std::static_pointer_cast<Factory<ConstitutiveModel>>(e.factory),
+                       params, e.library);
 }
-std::shared_ptr<Boundary> Registry::make_boundary(const std::string& name, const ParamValues& params) {
+std::shared_ptr<Boundary> Registry::make_boundary(const std::string& name,
+                                                  const ParamValues& params) {
     Entry& e = entry(name, PluginKind::boundary);
-    return make_object(name, *std::static_pointer_cast<Factory<Boundary>>(e.factory), params, e.library);
+    return make_object(name, *std::static_pointer_cast<Factory<Boundary>>(e.factory), params,
+                       e.library);
 }
 std::shared_ptr<GroundMotion> Registry::make_ground_motion(const std::string& name,
                                                            const ParamValues& params) {
     Entry& e = entry(name, PluginKind::ground_motion);
-    return make_object(name, *std::static_pointer_cast<Factory<GroundMotion>>(e.factory), params, e.library);
+    return make_object(name, *std::static_pointer_cast<Factory<GroundMotion>>(e.factory), params,
+                       e.library);
 }
 
 }  // namespace seisph

@@ -731,7 +731,8 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             os << "," << r.status << "," << r.exit_code << "," << csv_number(r.wall_s) << ","
                << csv_number(r.steps) << "," << csv_number(r.particles) << ","
                << csv_number(r.sim_time) << "," << csv_number(r.max_disp) << ","
-               << csv_number(r.influence) << "," << csv_number(r.runout) << "," << csv_number(r.toe_runout);
+               << csv_number(r.influence) << "," << csv_number(r.runout) << ","
+               << csv_number(r.toe_runout);
             for (double t : thresholds) {
                 auto it = r.volumes.find(t);
                 os << "," << (it == r.volumes.end() ? "" : csv_number(it->second));

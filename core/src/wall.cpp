@@ -10,7 +10,9 @@ namespace {
 const char* kSideNames[wall_side_count] = {"bottom", "top", "left", "right"};
 }
 
-const char* wall_side_name(int side) { return kSideNames[side]; }
+const char* wall_side_name(int side) {
+    return kSideNames[side];
+}
 
 int wall_side_from_name(const std::string& name) {
     for (int k = 0; k < wall_side_count; ++k)
@@ -18,26 +20,35 @@ int wall_side_from_name(const std::string& name) {
     return -1;
 }
 
-void wall_box(const std::vector<double>& lo_param, const std::vector<double>& hi_param, const SceneInfo& scene,
-              Vec& lo, Vec& hi) {
-    if (lo_param.size() == static_cast<std::size_t>(kDim) && hi_param.size() == static_cast<std::size_t>(kDim)) {
+void wall_box(const std::vector<double>& lo_param, const std::vector<double>& hi_param,
+              const SceneInfo& scene, Vec& lo, Vec& hi) {
+    if (lo_param.size() == static_cast<std::size_t>(kDim) &&
+        hi_param.size() == static_cast<std::size_t>(kDim)) {
         for (int d = 0; d < kDim; ++d) lo[d] = lo_param[d], hi[d] = hi_param[d];
         return;
     }
     lo.fill(INFINITY), hi.fill(-INFINITY);
     for (const auto& b : scene.bodies)
-        for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], b.lo[d]), hi[d] = std::max(hi[d], b.hi[d]);
+        for (int d = 0; d < kDim; ++d)
+            lo[d] = std::min(lo[d], b.lo[d]), hi[d] = std::max(hi[d], b.hi[d]);
 }
 
-std::vector<ParamSpec> wall_box_params(std::vector<std::string> default_sides, const std::string& sides_doc) {
-    auto layers = int_param("layers", 0, "boundary layers (0 = enough to cover the kernel support)");
+std::vector<ParamSpec> wall_box_params(std::vector<std::string> default_sides,
+                                       const std::string& sides_doc) {
+    auto layers =
+        int_param("layers", 0, "boundary layers (0 = enough to cover the kernel support)");
     layers.range(0, 20);
     return {
-        reals_param("min", "m", std::vector<double>{}, -1, "lower-left inner corner of the box (default: around all bodies)"),
-        reals_param("max", "m", std::vector<double>{}, -1, "upper-right inner corner of the box (default: around all bodies)"),
-        strings_param("sides", std::move(default_sides), {"bottom", "top", "left", "right"}, sides_doc),
+        reals_param("min", "m", std::vector<double>{}, -1,
+                    "lower-left inner corner of the box (default: around all bodies)"),
+        reals_param("max", "m", std::vector<double>{}, -1,
+                    "upper-right inner corner of the box (default: around all bodies)"),
+        strings_param("sides", std::move(default_sides), {"bottom", "top", "left", "right"},
+                      sides_doc),
         layers,
-        real_param("density", "kg/m^3", 0.0, "density of the boundary particles (0 = the densest body's)").range(0, INFINITY),
+        real_param("density", "kg/m^3", 0.0,
+                   "density of the boundary particles (0 = the densest body's)")
+            .range(0, INFINITY),
     };
 }
 
@@ -58,20 +69,25 @@ std::size_t add_wall_layers(ParticleStore& ps, const WallLayers& w, std::uint16_
     const std::size_t before = ps.size();
     const FieldId fd = ps.find(field::wall_distance);
     const int L = w.layers;
-    const long nx = std::lround((w.hi[0] - w.lo[0]) / dx), ny = std::lround((w.hi[1] - w.lo[1]) / dx);
+    const long nx = std::lround((w.hi[0] - w.lo[0]) / dx),
+               ny = std::lround((w.hi[1] - w.lo[1]) / dx);
     auto put = [&](double x, double y, double nxv, double nyv, int side, int layer) {
         const std::size_t i = add_boundary_particle(ps, w.kind, group, {x, y}, w.density, dx);
         const double nn = std::hypot(nxv, nyv);
-        if (normal_field >= 0) ps.data(normal_field, 0)[i] = nxv / nn, ps.data(normal_field, 1)[i] = nyv / nn;
-        if (wall_side_of_normal(nxv / nn, nyv / nn) != side)  // per-side settings are found this way
-            throw std::logic_error("add_wall_layers: a particle's normal does not identify its side");
+        if (normal_field >= 0)
+            ps.data(normal_field, 0)[i] = nxv / nn, ps.data(normal_field, 1)[i] = nyv / nn;
+        if (wall_side_of_normal(nxv / nn, nyv / nn) !=
+            side)  // per-side settings are found this way
+            throw std::logic_error(
+                "add_wall_layers: a particle's normal does not identify its side");
         if (fd >= 0) ps.data(fd)[i] = (layer + 0.5) * dx;
     };
     for (int side : {wall_bottom, wall_top}) {
         if (!w.sides[side]) continue;
         const double ny_sign = side == wall_bottom ? 1.0 : -1.0;
         for (int k = 0; k < L; ++k) {
-            const double y = side == wall_bottom ? w.lo[1] - (k + 0.5) * dx : w.hi[1] + (k + 0.5) * dx;
+            const double y =
+                side == wall_bottom ? w.lo[1] - (k + 0.5) * dx : w.hi[1] + (k + 0.5) * dx;
             for (long i = -L; i < nx + L; ++i) {
                 double nxv = 0;
                 if (i < 0 && w.sides[wall_left]) nxv = 1.0;
@@ -83,7 +99,8 @@ std::size_t add_wall_layers(ParticleStore& ps, const WallLayers& w, std::uint16_
     for (int side : {wall_left, wall_right}) {
         if (!w.sides[side]) continue;
         for (int k = 0; k < L; ++k) {
-            const double x = side == wall_left ? w.lo[0] - (k + 0.5) * dx : w.hi[0] + (k + 0.5) * dx;
+            const double x =
+                side == wall_left ? w.lo[0] - (k + 0.5) * dx : w.hi[0] + (k + 0.5) * dx;
             for (long j = 0; j < ny; ++j)
                 put(x, w.lo[1] + (j + 0.5) * dx, side == wall_left ? 1.0 : -1.0, 0.0, side, k);
         }
@@ -93,12 +110,13 @@ std::size_t add_wall_layers(ParticleStore& ps, const WallLayers& w, std::uint16_
 
 void extrapolate_wall(const BoundaryStep& st, const WallExtrapolation& wx, bool with_stress) {
     ParticleStore& ps = st.store;
-    const FieldId fp = ps.require(field::pos), fv = ps.require(field::vel), fr = ps.require(field::rho),
-                  fs = ps.require(field::stress);
+    const FieldId fp = ps.require(field::pos), fv = ps.require(field::vel),
+                  fr = ps.require(field::rho), fs = ps.require(field::stress);
     const double* x[kDim];
     double* v[kDim];
     const double* n[kDim];
-    for (int d = 0; d < kDim; ++d) x[d] = ps.data(fp, d), v[d] = ps.data(fv, d), n[d] = ps.data(wx.normal, d);
+    for (int d = 0; d < kDim; ++d)
+        x[d] = ps.data(fp, d), v[d] = ps.data(fv, d), n[d] = ps.data(wx.normal, d);
     constexpr int nc = kStressComponents;
     double* s[nc];
     for (int k = 0; k < nc; ++k) s[k] = ps.data(fs, k);
@@ -147,7 +165,8 @@ void extrapolate_wall(const BoundaryStep& st, const WallExtrapolation& wx, bool 
         } else {
             double vt[kDim], vn = 0;
             for (int d = 0; d < kDim; ++d) vt[d] = sv[d] * inv - vw[d], vn += vt[d] * n[d][w];
-            for (int d = 0; d < kDim; ++d) v[d][w] = vw[d] + (free ? vt[d] - 2.0 * vn * n[d][w] : -vt[d]);
+            for (int d = 0; d < kDim; ++d)
+                v[d][w] = vw[d] + (free ? vt[d] - 2.0 * vn * n[d][w] : -vt[d]);
         }
         if (!with_stress) continue;
         Sym3 t{ss[0] * inv, ss[1] * inv, ss[2] * inv, ss[3] * inv, ss[4] * inv, ss[5] * inv};

@@ -19,7 +19,9 @@ using namespace seisph;
 namespace {
 using Result = test::CliResult;
 
-Result bench_cli(const std::string& args) { return test::seisph_cli(std::string("bench ").append(args)); }
+Result bench_cli(const std::string& args) {
+    return test::seisph_cli(std::string("bench ").append(args));
+}
 
 using Table = std::vector<std::vector<std::string>>;
 

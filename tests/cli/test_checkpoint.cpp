@@ -28,7 +28,9 @@ using namespace seisph;
 namespace {
 using Result = test::CliResult;
 
-Result cli(const std::string& args) { return test::seisph_cli(args); }
+Result cli(const std::string& args) {
+    return test::seisph_cli(args);
+}
 
 std::string ck_case() {
     return (test::source_dir() / "tests/data/checkpoint_case.toml").string();
@@ -320,11 +322,12 @@ TEST_CASE("an engine state with foreign particles is refused, not trusted") {
     const std::size_t kind0 = 4 + 8 + 8, material0 = kind0 + n + 8, group0 = material0 + n + 8,
                       id0 = group0 + 2 * n + 8;
     REQUIRE(state.size() > id0 + 4 * n);
-    const std::vector<std::pair<const char*, std::function<void(std::vector<std::uint8_t>&)>>> edits = {
-        {"differs from the case's", [&](auto& b) { b[material0] = 200; }},  // no such material
-        {"differs from the case's", [&](auto& b) { b[kind0] = 3; }},        // soil made free-field
-        {"permutation", [&](auto& b) { std::copy_n(b.begin() + id0, 4, b.begin() + id0 + 4); }},
-    };
+    const std::vector<std::pair<const char*, std::function<void(std::vector<std::uint8_t>&)>>>
+        edits = {
+            {"differs from the case's", [&](auto& b) { b[material0] = 200; }},  // no such material
+            {"differs from the case's", [&](auto& b) { b[kind0] = 3; }},  // soil made free-field
+            {"permutation", [&](auto& b) { std::copy_n(b.begin() + id0, 4, b.begin() + id0 + 4); }},
+        };
     for (const auto& [fragment, edit] : edits) {
         CAPTURE(fragment);
         std::vector<std::uint8_t> bad = state;

@@ -5,13 +5,13 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
-#include <cstdio>
-#include <cmath>
-#include <filesystem>
-#include <fstream>
 
 #include "../test_util.hpp"
 
@@ -36,12 +36,15 @@ std::string extra_args(const fs::path& f) {
     const auto line2 = text.find('\n') + 1;
     if (line2 == 0 || text.compare(line2, tag.size(), tag) != 0) return "";
     const auto end = text.find('\n', line2);
-    return std::string(" ").append(
-        text.substr(line2 + tag.size(), end == std::string::npos ? std::string::npos : end - line2 - tag.size()));
+    return std::string(" ").append(text.substr(line2 + tag.size(), end == std::string::npos
+                                                                       ? std::string::npos
+                                                                       : end - line2 - tag.size()));
 }
 }  // namespace
 
-TEST_CASE("bad-input catalogue: every case exits 2 with a message naming what is wrong, writing nothing") {
+TEST_CASE(
+    "bad-input catalogue: every case exits 2 with a message naming what is wrong, writing "
+    "nothing") {
     const fs::path dir = test::source_dir() / "tests/data/bad_configs";
     int n = 0;
     for (const auto& entry : fs::directory_iterator(dir)) {
@@ -49,7 +52,10 @@ TEST_CASE("bad-input catalogue: every case exits 2 with a message naming what is
         ++n;
         const fs::path out = test::temp_dir("bad") / "run";
         std::string args = "run ";
-        args.append(entry.path().string()).append(" --quiet --out ").append(out.string()).append(extra_args(entry.path()));
+        args.append(entry.path().string())
+            .append(" --quiet --out ")
+            .append(out.string())
+            .append(extra_args(entry.path()));
         const Result r = seisph_cli(args);
         const std::string want = expected_fragment(entry.path());
         INFO(entry.path().filename().string() << ": " << r.output);
@@ -61,7 +67,8 @@ TEST_CASE("bad-input catalogue: every case exits 2 with a message naming what is
         if (const auto at = r.output.find("valid keys here: "); at != std::string::npos) {
             std::istringstream list(r.output.substr(at + 17, r.output.find('\n', at) - at - 17));
             std::set<std::string> seen;
-            for (std::string k; std::getline(list >> std::ws, k, ',');) CHECK(seen.insert(k).second);
+            for (std::string k; std::getline(list >> std::ws, k, ',');)
+                CHECK(seen.insert(k).second);
         }
     }
     CHECK(n >= 45);
@@ -107,24 +114,30 @@ TEST_CASE("a run writes every output of DESIGN.md section 5, and resolved.toml r
     const Result r = seisph_cli("run " + tiny + " --quiet --threads 1 --out " + out.string());
     INFO(r.output);
     REQUIRE(r.code == 0);
-    for (const char* f : {"summary.json", "resolved.toml", "monitors.csv", "particles/final.csv", "case.pvd",
-                          "vtk/final.vtu", "vtk/snap_00000.vtu", "final_displacement.png", "monitors.png"})
+    for (const char* f :
+         {"summary.json", "resolved.toml", "monitors.csv", "particles/final.csv", "case.pvd",
+          "vtk/final.vtu", "vtk/snap_00000.vtu", "final_displacement.png", "monitors.png"})
         CHECK_MESSAGE(fs::exists(out / f), f);
     const std::string summary = test::read_file(out / "summary.json");
-    for (const char* key : {"\"status\": \"ok\"", "\"particle_steps_per_s\"", "\"peak_rss_bytes\"", "\"timers\"",
-                            "\"neighbour_search\"", "\"metrics\"", "\"max_displacement_m\""})
+    for (const char* key :
+         {"\"status\": \"ok\"", "\"particle_steps_per_s\"", "\"peak_rss_bytes\"", "\"timers\"",
+          "\"neighbour_search\"", "\"metrics\"", "\"max_displacement_m\""})
         CHECK_MESSAGE(summary.find(key) != std::string::npos, key);
     const std::string csv = test::read_file(out / "particles/final.csv");
-    CHECK(csv.rfind("id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p", 0) == 0);
-    CHECK(test::read_file(out / "monitors.csv").rfind("time_s,monitor,x_m,y_m,ux_m,uy_m,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2", 0) == 0);
+    CHECK(csv.rfind("id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p", 0) ==
+          0);
+    CHECK(test::read_file(out / "monitors.csv")
+              .rfind("time_s,monitor,x_m,y_m,ux_m,uy_m,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2", 0) == 0);
     const std::string resolved = test::read_file(out / "resolved.toml");
     CHECK(resolved.find("h_factor") != std::string::npos);
-    // numbers in their shortest round-trip form (spacing = 0.1 in tiny.toml), not 0.10000000000000001
+    // numbers in their shortest round-trip form (spacing = 0.1 in tiny.toml), not
+    // 0.10000000000000001
     CHECK(resolved.find("spacing = 0.1\n") != std::string::npos);
     CHECK(resolved.find("0000000001") == std::string::npos);
 
     const fs::path again = out.parent_path() / "again";
-    const Result r2 = seisph_cli("run " + (out / "resolved.toml").string() + " --quiet --threads 1 --out " + again.string());
+    const Result r2 = seisph_cli("run " + (out / "resolved.toml").string() +
+                                 " --quiet --threads 1 --out " + again.string());
     INFO(r2.output);
     CHECK(r2.code == 0);
     // Same case, same thread count: the same final state, byte for byte.
@@ -135,7 +148,8 @@ TEST_CASE("a run writes every output of DESIGN.md section 5, and resolved.toml r
 // the error path. Each must check cleanly (its "#--set" lines are the fuzzer's, not needed here).
 TEST_CASE("every fuzz_parse_case seed is a valid case") {
     int n = 0;
-    for (const auto& f : fs::directory_iterator(test::source_dir() / "tests/fuzz/corpus/fuzz_parse_case")) {
+    for (const auto& f :
+         fs::directory_iterator(test::source_dir() / "tests/fuzz/corpus/fuzz_parse_case")) {
         if (f.path().extension() != ".toml") continue;
         const Result r = seisph_cli("check " + f.path().string());
         INFO(f.path().filename().string() << ": " << r.output);
@@ -147,7 +161,8 @@ TEST_CASE("every fuzz_parse_case seed is a valid case") {
 
 TEST_CASE("the resolved case of a polygon body validates again (vertices are written out)") {
     // Found by fuzz/fuzz_parse_case: resolved.toml lacked bodies.*.vertices.
-    const Result r = seisph_cli("check " + (test::source_dir() / "configs/demo/slope_settle.toml").string());
+    const Result r =
+        seisph_cli("check " + (test::source_dir() / "configs/demo/slope_settle.toml").string());
     REQUIRE(r.code == 0);
     const fs::path resolved = test::temp_dir("resolved") / "resolved.toml";
     std::ofstream(resolved) << r.output.substr(0, r.output.find("# step plan"));
@@ -159,9 +174,11 @@ TEST_CASE("the resolved case of a polygon body validates again (vertices are wri
 
 // momentum_correction alone (gradient_correction off) pairs a corrected momentum term with the
 // plain velocity gradient: not adjoint (test_elastic_wave.cpp), so it is accepted with a warning.
-TEST_CASE("momentum_correction without gradient_correction is accepted with a warning naming both keys") {
+TEST_CASE(
+    "momentum_correction without gradient_correction is accepted with a warning naming both keys") {
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
-    const Result both = seisph_cli("check " + tiny + " --set discretisation.momentum_correction=true");
+    const Result both =
+        seisph_cli("check " + tiny + " --set discretisation.momentum_correction=true");
     CHECK(both.code == 0);
     CHECK(both.output.find("warning") == std::string::npos);
     const Result alone = seisph_cli("check " + tiny +
@@ -174,15 +191,18 @@ TEST_CASE("momentum_correction without gradient_correction is accepted with a wa
     CHECK(alone.output.find("discretisation.gradient_correction") != std::string::npos);
 }
 
-TEST_CASE("1 and 2 threads give bitwise-identical results (gather-only loops, order-free reductions)") {
+TEST_CASE(
+    "1 and 2 threads give bitwise-identical results (gather-only loops, order-free reductions)") {
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
     const fs::path base = test::temp_dir("threads");
     for (int t : {1, 2}) {
-        const Result r = seisph_cli("run " + tiny + " --quiet --threads " + std::to_string(t) + " --out " +
-                                    (base / std::to_string(t)).string() + " --set stages[0].duration=0.05");
+        const Result r =
+            seisph_cli("run " + tiny + " --quiet --threads " + std::to_string(t) + " --out " +
+                       (base / std::to_string(t)).string() + " --set stages[0].duration=0.05");
         REQUIRE(r.code == 0);
     }
-    CHECK(test::read_file(base / "1/particles/final.csv") == test::read_file(base / "2/particles/final.csv"));
+    CHECK(test::read_file(base / "1/particles/final.csv") ==
+          test::read_file(base / "2/particles/final.csv"));
 }
 
 TEST_CASE("check prints the resolved case and the step plan without running") {
@@ -198,8 +218,9 @@ TEST_CASE("a numerical blow-up exits 3, reports where, and writes no NaN") {
     // A block thrown upwards at 500 m/s into the box: the velocity blows up within a step.
     const fs::path out = test::temp_dir("blowup") / "run";
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
-    const Result r = seisph_cli("run " + tiny + " --quiet --out " + out.string() +
-                                " --set bodies.block.velocity=[0.0,500.0] --set stages[0].duration=1.0");
+    const Result r =
+        seisph_cli("run " + tiny + " --quiet --out " + out.string() +
+                   " --set bodies.block.velocity=[0.0,500.0] --set stages[0].duration=1.0");
     INFO(r.output);
     CHECK(r.code == 3);
     CHECK(r.output.find("numerical failure") != std::string::npos);
@@ -225,11 +246,13 @@ TEST_CASE("a finished run is not overwritten without --force") {
 
 TEST_CASE("a plugin directory writable by other users is not searched, with a warning why") {
     const fs::path dir = test::temp_dir("untrusted");
-    fs::copy_file(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.so", dir / "seisph_linear_elastic.so");
+    fs::copy_file(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.so",
+                  dir / "seisph_linear_elastic.so");
     fs::permissions(dir, fs::perms::all);  // 0777
     const fs::path out = test::temp_dir("untrusted-run") / "run";
-    const Result r = seisph_cli("run " + (test::source_dir() / "tests/data/tiny.toml").string() + " --quiet --plugin-path " +
-                                dir.string() + " --out " + out.string());
+    const Result r =
+        seisph_cli("run " + (test::source_dir() / "tests/data/tiny.toml").string() +
+                   " --quiet --plugin-path " + dir.string() + " --out " + out.string());
     INFO(r.output);
     CHECK(r.code == 0);  // the installed plugins still serve the case
     CHECK(r.output.find("writable by other users") != std::string::npos);
@@ -241,9 +264,12 @@ TEST_CASE("sliding volume counts the soil displaced beyond each threshold (area 
     // threshold of 0.4 m and zero at 0.5 m.
     const fs::path out = test::temp_dir("sliding") / "run";
     std::string args = "run ";
-    args.append((test::source_dir() / "tests/data/tiny.toml").string()).append(" --quiet --out ").append(out.string());
-    for (const char* set : {"physics.gravity=[0.0,0.0]", "bodies.block.velocity=[1.0,0.0]", "stages[0].duration=0.45",
-                            "stages[0].damping=0.0", "post.thresholds=[0.1,0.4,0.5]", "boundaries.box.sides=[\"top\"]",
+    args.append((test::source_dir() / "tests/data/tiny.toml").string())
+        .append(" --quiet --out ")
+        .append(out.string());
+    for (const char* set : {"physics.gravity=[0.0,0.0]", "bodies.block.velocity=[1.0,0.0]",
+                            "stages[0].duration=0.45", "stages[0].damping=0.0",
+                            "post.thresholds=[0.1,0.4,0.5]", "boundaries.box.sides=[\"top\"]",
                             "boundaries.box.min=[-5.0,2.0]", "boundaries.box.max=[5.0,3.0]"})
         args.append(" --set '").append(set).append("'");
     const Result r = seisph_cli(args);
@@ -259,11 +285,12 @@ TEST_CASE("a slope generated from its dimensions validates and holds area / dx^2
     // 2 m at 40 degrees, 3 m crest, 2 m toe, 1 m base layer: 18.38 m^2, i.e. 1838 particles at
     // dx = 0.1 (lattice rounding along the face allows about 2 %).
     const fs::path dir = test::temp_dir("slope-shape");
-    std::ofstream(dir / "slope.toml") << "[discretisation]\nspacing = 0.1\n[materials.soil]\nmodel = \"linear_elastic\"\n"
-                                         "density = 1500.0\nyoung_modulus = 5e6\npoisson_ratio = 0.25\n"
-                                         "[bodies.slope]\nmaterial = \"soil\"\nshape = \"slope\"\nheight = 2.0\n"
-                                         "angle = 40.0\ncrest_length = 3.0\ntoe_length = 2.0\nbase_thickness = 1.0\n"
-                                         "[[stages]]\nduration = 0.1\n";
+    std::ofstream(dir / "slope.toml")
+        << "[discretisation]\nspacing = 0.1\n[materials.soil]\nmodel = \"linear_elastic\"\n"
+           "density = 1500.0\nyoung_modulus = 5e6\npoisson_ratio = 0.25\n"
+           "[bodies.slope]\nmaterial = \"soil\"\nshape = \"slope\"\nheight = 2.0\n"
+           "angle = 40.0\ncrest_length = 3.0\ntoe_length = 2.0\nbase_thickness = 1.0\n"
+           "[[stages]]\nduration = 0.1\n";
     const Result r = seisph_cli("check " + (dir / "slope.toml").string());
     INFO(r.output);
     REQUIRE(r.code == 0);

@@ -19,7 +19,9 @@ using namespace seisph;
 namespace {
 using Result = test::CliResult;
 
-Result run_cli(const std::string& args) { return test::seisph_cli(args); }
+Result run_cli(const std::string& args) {
+    return test::seisph_cli(args);
+}
 
 // The number after `key` in a text ("key": 1.25 or key = 1.25).
 double number_after(const std::string& text, const std::string& key) {
@@ -119,12 +121,14 @@ TEST_CASE("seisph post: a bad RUN_DIR exits 2 with a clear message") {
     {
         const std::string csv = test::read_file(slope_run() / "particles/final.csv");
         const std::size_t eol = csv.find('\n');
-        std::ofstream(broken / "particles/final.csv") << csv.substr(0, eol) << ",kind" << csv.substr(eol);
+        std::ofstream(broken / "particles/final.csv")
+            << csv.substr(0, eol) << ",kind" << csv.substr(eol);
     }
     const Result twice = run_cli("post " + broken.string());
     INFO(twice.output);
     CHECK(twice.code == 2);
-    CHECK(twice.output.find("final.csv:1: the header has column 'kind' twice") != std::string::npos);
+    CHECK(twice.output.find("final.csv:1: the header has column 'kind' twice") !=
+          std::string::npos);
 }
 
 TEST_CASE("seisph check: Bishop FS of Griffiths & Lane (1999) example 1 within 3 % of 1.38-1.40") {

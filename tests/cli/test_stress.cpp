@@ -24,7 +24,9 @@ using namespace seisph;
 namespace {
 using Result = test::CliResult;
 
-Result cli(const std::string& args) { return test::seisph_cli(args); }
+Result cli(const std::string& args) {
+    return test::seisph_cli(args);
+}
 
 // Tokens a non-finite number prints as (printf %g: nan, -nan, inf, -inf).
 int nonfinite_tokens(const std::string& text) {
@@ -140,14 +142,16 @@ TEST_CASE(
     const double mid = 0.5 * (ff_min + ff_max);
     for (const auto& [kind, x] : rows) {
         if (kind == "free_field") {
-            if (x < mid) ff_left_inner = std::max(ff_left_inner, x);
-            else ff_right_inner = std::min(ff_right_inner, x);
+            if (x < mid)
+                ff_left_inner = std::max(ff_left_inner, x);
+            else
+                ff_right_inner = std::min(ff_right_inner, x);
         } else if (kind == "soil") {
             soil_min = std::min(soil_min, x), soil_max = std::max(soil_max, x);
         }
     }
-    INFO("soil x in [" << soil_min << ", " << soil_max << "], free-field inner layers at " << ff_left_inner
-                       << " and " << ff_right_inner);
+    INFO("soil x in [" << soil_min << ", " << soil_max << "], free-field inner layers at "
+                       << ff_left_inner << " and " << ff_right_inner);
     CHECK(soil_min > ff_left_inner);
     CHECK(soil_max < ff_right_inner);
 }
@@ -227,7 +231,8 @@ TEST_CASE("10^6 particles within 400 bytes per particle (issue 6 budget)") {
     const std::string text =
         "[case]\nname = \"million\"\n[discretisation]\nspacing = 0.01\n[materials.soil]\nmodel = "
         "\"drucker_prager\"\n"
-        "density = 2000.0\nyoung_modulus = 1.0e8\npoisson_ratio = 0.3\nfriction_angle = 30.0\ncohesion = "
+        "density = 2000.0\nyoung_modulus = 1.0e8\npoisson_ratio = 0.3\nfriction_angle = "
+        "30.0\ncohesion = "
         "1000.0\n[bodies.column]\nmaterial = \"soil\"\n"
         "min = [0.0, 0.0]\nmax = [10.0, 10.0]\n[boundaries.box]\ntype = \"rigid_wall\"\nslip = "
         "\"free_slip\"\n[stabilisation]\nartificial_stress = \"on\"\n"

@@ -19,7 +19,9 @@ using namespace seisph;
 namespace {
 using Result = test::CliResult;
 
-Result sweep_cli(const std::string& args) { return test::seisph_cli(std::string("sweep ").append(args)); }
+Result sweep_cli(const std::string& args) {
+    return test::seisph_cli(std::string("sweep ").append(args));
+}
 
 using Table = std::vector<std::map<std::string, std::string>>;
 
@@ -101,8 +103,10 @@ TEST_CASE(
             const double v = num(row, "sliding_volume_m3_" + th);
             INFO("sliding volume at " << th << " m, angle " << num(row, "angle_deg"));
             if (th == thresholds.front() || num(row, "angle_deg") == 60.0) CHECK(v > 0);
-            if (previous > 0) CHECK(v < previous);
-            else CHECK(v == 0);
+            if (previous > 0)
+                CHECK(v < previous);
+            else
+                CHECK(v == 0);
             previous = v;
         }
     }

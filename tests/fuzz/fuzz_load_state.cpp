@@ -14,13 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "fuzz_cases.hpp"
 #include "seisph/case.hpp"
 #include "seisph/checkpoint.hpp"
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/registry.hpp"
-
-#include "fuzz_cases.hpp"
 
 namespace {
 using seisph::fuzz::registry;
@@ -31,8 +30,8 @@ const std::string& case_text() {
 }
 
 std::unique_ptr<seisph::Engine> fresh_engine() {
-    return std::make_unique<seisph::Engine>(seisph::parse_case(case_text(), "checkpoint_case.toml", {}, registry()),
-                                            registry());
+    return std::make_unique<seisph::Engine>(
+        seisph::parse_case(case_text(), "checkpoint_case.toml", {}, registry()), registry());
 }
 
 const std::vector<std::uint8_t>& valid_state() {
@@ -64,7 +63,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // 1. read_checkpoint on the raw bytes.
     {
         static const int fd = memfd_create("seisph-fuzz-ck", 0);
-        if (fd < 0 || ftruncate(fd, 0) != 0 || pwrite(fd, data, size, 0) != static_cast<ssize_t>(size)) std::abort();
+        if (fd < 0 || ftruncate(fd, 0) != 0 ||
+            pwrite(fd, data, size, 0) != static_cast<ssize_t>(size))
+            std::abort();
         try {
             (void)seisph::read_checkpoint("/proc/self/fd/" + std::to_string(fd));
         } catch (const seisph::InputError&) {
@@ -79,7 +80,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } else if (size >= 1) {
         pos = 1;
     }
-    for (; pos + 5 <= size && !state.empty(); pos += 5) state[u32(data + pos) % state.size()] = data[pos + 4];
+    for (; pos + 5 <= size && !state.empty(); pos += 5)
+        state[u32(data + pos) % state.size()] = data[pos + 4];
     state.insert(state.end(), data + pos, data + size);
     auto e = fresh_engine();
     try {

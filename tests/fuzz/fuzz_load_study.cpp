@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 const fs::path& scratch() {
     static const fs::path dir = [] {
-        const fs::path d = fs::temp_directory_path() / ("seisph-fuzz-study-" + std::to_string(getpid()));
+        const fs::path d =
+            fs::temp_directory_path() / ("seisph-fuzz-study-" + std::to_string(getpid()));
         fs::create_directories(d);
         fs::copy_file(SEISPH_FUZZ_SOURCE_DIR "/tests/data/tiny.toml", d / "base.toml",
                       fs::copy_options::overwrite_existing);
@@ -45,7 +46,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const seisph::Study s = seisph::load_study(file, size % 2 == 1, {});
         std::set<std::string> names;
         for (const auto& c : s.cases)
-            if (!names.insert(c.name).second) std::abort();  // two cases would share a run directory
+            if (!names.insert(c.name).second)
+                std::abort();  // two cases would share a run directory
     } catch (const seisph::InputError&) {
     }
     return 0;

@@ -10,11 +10,10 @@
 #include <sstream>
 #include <string>
 
+#include "fuzz_cases.hpp"
 #include "seisph/case.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/registry.hpp"
-
-#include "fuzz_cases.hpp"
 
 using seisph::fuzz::registry;
 
@@ -30,7 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::string l; std::getline(lines, l);)
         if (l.rfind("#--set ", 0) == 0) {
             const auto eq = l.find('=');
-            if (eq != std::string::npos && eq > 7) overrides.push_back({l.substr(7, eq - 7), l.substr(eq + 1)});
+            if (eq != std::string::npos && eq > 7)
+                overrides.push_back({l.substr(7, eq - 7), l.substr(eq + 1)});
         }
     std::string resolved;
     try {
@@ -41,7 +41,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         (void)seisph::parse_case(resolved, "resolved.toml", {}, registry());
     } catch (const seisph::InputError& e) {
-        std::fprintf(stderr, "the resolved case does not validate again: %s\n%s\n", e.what(), resolved.c_str());
+        std::fprintf(stderr, "the resolved case does not validate again: %s\n%s\n", e.what(),
+                     resolved.c_str());
         std::abort();
     }
     return 0;

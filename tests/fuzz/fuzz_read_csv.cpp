@@ -7,7 +7,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto file = fuzz::as_file(data, size);
     motion::Series s;
     try {
-        s = motion::read_csv(file, size % 3 == 0 ? motion::Units::g : size % 3 == 1 ? motion::Units::m_s2 : motion::Units::gal);
+        s = motion::read_csv(file, size % 3 == 0   ? motion::Units::g
+                                   : size % 3 == 1 ? motion::Units::m_s2
+                                                   : motion::Units::gal);
     } catch (const InputError&) {
         return 0;
     }

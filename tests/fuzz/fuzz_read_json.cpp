@@ -27,11 +27,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         twice = seisph::parse_json_text(once, "dumped.json").dump();
     } catch (const seisph::InputError& e) {
-        std::fprintf(stderr, "the writer's text does not read back: %s\n%s\n", e.what(), once.c_str());
+        std::fprintf(stderr, "the writer's text does not read back: %s\n%s\n", e.what(),
+                     once.c_str());
         std::abort();
     }
     if (twice != once) {
-        std::fprintf(stderr, "dump -> parse -> dump changed the text:\n%s\n%s\n", once.c_str(), twice.c_str());
+        std::fprintf(stderr, "dump -> parse -> dump changed the text:\n%s\n%s\n", once.c_str(),
+                     twice.c_str());
         std::abort();
     }
     (void)j.number_at("metrics.slip_surface.iou");

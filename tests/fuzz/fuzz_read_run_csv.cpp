@@ -10,18 +10,18 @@
 #include <cstdlib>
 #include <string>
 
+#include "fuzz_cases.hpp"
 #include "seisph/case.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/post.hpp"
 #include "seisph/registry.hpp"
 
-#include "fuzz_cases.hpp"
-
 namespace {
 const seisph::Case& the_case() {
     static const seisph::Case* c = [] {
-        return new seisph::Case(seisph::parse_case(seisph::fuzz::source_file("tests/data/post_slope.toml"),
-                                                   "post_slope.toml", {}, seisph::fuzz::registry()));
+        return new seisph::Case(
+            seisph::parse_case(seisph::fuzz::source_file("tests/data/post_slope.toml"),
+                               "post_slope.toml", {}, seisph::fuzz::registry()));
     }();
     return *c;
 }
@@ -35,7 +35,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size == 0) return 0;
     static const int fd = memfd_create("seisph-fuzz-csv", 0);
-    if (fd < 0 || ftruncate(fd, 0) != 0 || pwrite(fd, data + 1, size - 1, 0) != static_cast<ssize_t>(size - 1))
+    if (fd < 0 || ftruncate(fd, 0) != 0 ||
+        pwrite(fd, data + 1, size - 1, 0) != static_cast<ssize_t>(size - 1))
         std::abort();
     const std::string file = "/proc/self/fd/" + std::to_string(fd);
     try {

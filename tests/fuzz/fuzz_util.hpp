@@ -19,7 +19,8 @@ namespace seisph::fuzz {
 inline std::filesystem::path as_file(const std::uint8_t* data, std::size_t size) {
     static const int fd = memfd_create("seisph-fuzz", 0);
     if (fd < 0) std::abort();
-    if (ftruncate(fd, 0) != 0 || pwrite(fd, data, size, 0) != static_cast<ssize_t>(size)) std::abort();
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, data, size, 0) != static_cast<ssize_t>(size))
+        std::abort();
     return "/proc/self/fd/" + std::to_string(fd);
 }
 

@@ -26,7 +26,8 @@ TEST_CASE("a polygon thinner than the lattice holds no particle") {
 }
 
 TEST_CASE("generated slope: outline and area from its dimensions") {
-    const double H = 2.0, beta = 40.0 * 3.14159265358979323846 / 180.0, crest = 3.0, toe = 1.5, base = 1.0;
+    const double H = 2.0, beta = 40.0 * 3.14159265358979323846 / 180.0, crest = 3.0, toe = 1.5,
+                 base = 1.0;
     const auto p = slope_polygon(H, beta, crest, toe, base);
     const double run = H / std::tan(beta);
     // base layer + face triangle + crest block

@@ -62,7 +62,8 @@ TEST_CASE("JSON numbers: ten significant digits, and a written text writes itsel
     // Rounded to ten digits the value is integral: written as that integer (found by
     // fuzz_read_json: "2.444444444e+12" read back and was written as "2444444444000").
     CHECK(Json(2444444444444.4444).dump() == "2444444444000");
-    for (double v : {2444444444444.4444, 0.1 + 0.2, -1.5e-300, 123456789.123456789, 9.99999999999e14}) {
+    for (double v :
+         {2444444444444.4444, 0.1 + 0.2, -1.5e-300, 123456789.123456789, 9.99999999999e14}) {
         CAPTURE(v);
         const std::string once = Json(v).dump();
         CHECK(parse_json_text(once, "t").dump() == once);

@@ -138,7 +138,8 @@ TEST_CASE("Culmann: critical heights of the E.15 Table 4 soil") {
     CHECK(std::isinf(culmann_critical_height(500, kGammaT4, 20 * kDeg, 20 * kDeg)));
     // E.15: Culmann is an upper bound. At 1.2 H_c the slope fails by Bishop.
     const double hc40 = culmann_critical_height(500, kGammaT4, 20 * kDeg, 40 * kDeg);
-    const BishopResult r = bishop_search(SlopeSection::simple(1.2 * hc40, 40 * kDeg, kGammaT4, 500, 20 * kDeg));
+    const BishopResult r =
+        bishop_search(SlopeSection::simple(1.2 * hc40, 40 * kDeg, kGammaT4, 500, 20 * kDeg));
     REQUIRE(r.ok());
     CHECK(r.fs < 1);
 }
@@ -185,13 +186,16 @@ TEST_CASE("Bishop guards: misses, base cuts, steep exits, mirror image, pore pre
     // The mirror image of the section gives the same FS for the mirror-image circle.
     SlopeSection m = s;
     m.surface.clear();
-    for (auto it = s.surface.rbegin(); it != s.surface.rend(); ++it) m.surface.push_back({-it->x, it->y});
+    for (auto it = s.surface.rbegin(); it != s.surface.rend(); ++it)
+        m.surface.push_back({-it->x, it->y});
     const SlipCircle c{3, 24, 24};
-    CHECK(bishop_fs(m, {-c.xc, c.yc, c.R}).fs == doctest::Approx(bishop_fs(s, c).fs).epsilon(1e-12));
+    CHECK(bishop_fs(m, {-c.xc, c.yc, c.R}).fs ==
+          doctest::Approx(bishop_fs(s, c).fs).epsilon(1e-12));
     CHECK(bishop_search(m).fs == doctest::Approx(bishop_search(s).fs).epsilon(1e-6));
     BishopOptions o;
     o.k_h = 0.1;
-    CHECK(bishop_fs(m, {-c.xc, c.yc, c.R}, o).fs == doctest::Approx(bishop_fs(s, c, o).fs).epsilon(1e-12));
+    CHECK(bishop_fs(m, {-c.xc, c.yc, c.R}, o).fs ==
+          doctest::Approx(bishop_fs(s, c, o).fs).epsilon(1e-12));
 
     // Pore pressure (ru) and fewer slices: FS lower with ru; 50 slices within 0.1 % of 1000.
     SlopeSection wet = s;
@@ -205,5 +209,6 @@ TEST_CASE("Bishop guards: misses, base cuts, steep exits, mirror image, pore pre
 TEST_CASE("infinite slope: cohesion term against a hand calculation") {
     // beta = 30 deg, phi = 25 deg, c = 5 kPa, gamma = 18 kN/m^3, z = 2 m:
     // 5000 / (18000 * 2 * 0.75 * 0.57735) + 0.46631 / 0.57735 = 0.32075 + 0.80767 = 1.12842.
-    CHECK(infinite_slope_fs(5e3, 18e3, 25 * kDeg, 30 * kDeg, 2) == doctest::Approx(1.12842).epsilon(1e-5));
+    CHECK(infinite_slope_fs(5e3, 18e3, 25 * kDeg, 30 * kDeg, 2) ==
+          doctest::Approx(1.12842).epsilon(1e-5));
 }

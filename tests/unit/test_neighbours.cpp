@@ -52,11 +52,13 @@ TEST_CASE("reordering moves every field with its particle") {
     NeighbourSearch ns(0.1, 0.01);
     ns.rebuild(ps);
     const FieldId tag = ps.require("tag");
-    for (std::size_t i = 0; i < ps.size(); ++i) CHECK(ps.data(tag)[i] == doctest::Approx(ps.id[i] * 10.0));
+    for (std::size_t i = 0; i < ps.size(); ++i)
+        CHECK(ps.data(tag)[i] == doctest::Approx(ps.id[i] * 10.0));
     // Sorted by cell: consecutive particles are mostly close in space.
     const FieldId fp = ps.require(field::pos);
     double mean_gap = 0;
-    for (std::size_t i = 1; i < ps.size(); ++i) mean_gap += std::abs(ps.data(fp, 1)[i] - ps.data(fp, 1)[i - 1]);
+    for (std::size_t i = 1; i < ps.size(); ++i)
+        mean_gap += std::abs(ps.data(fp, 1)[i] - ps.data(fp, 1)[i - 1]);
     CHECK(mean_gap / ps.size() < 0.2);
 }
 

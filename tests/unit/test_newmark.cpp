@@ -33,7 +33,9 @@ std::vector<double> sampled(double duration, double dt, auto&& a) {
 struct SinePulse {
     double A, w, a_y;
     double t1() const { return std::asin(a_y / A) / w; }
-    double v(double t) const { return A / w * (std::cos(w * t1()) - std::cos(w * t)) - a_y * (t - t1()); }
+    double v(double t) const {
+        return A / w * (std::cos(w * t1()) - std::cos(w * t)) - a_y * (t - t1());
+    }
     double d(double t) const {
         const double u = t - t1();
         return A / w * (u * std::cos(w * t1()) - (std::sin(w * t) - std::sin(w * t1())) / w) -
@@ -79,7 +81,8 @@ TEST_CASE("Newmark: half-sine pulse at 2 Hz gives 0.0595 m") {
     const double exact = p.d(tp) + p.v(tp) * p.v(tp) / (2 * p.a_y);
     CHECK(exact == doctest::Approx(0.0595).epsilon(0.005));
     const double dt = 1e-3;
-    const auto a = sampled(1.0, dt, [&](double t) { return t <= tp ? p.A * std::sin(p.w * t) : 0.0; });
+    const auto a =
+        sampled(1.0, dt, [&](double t) { return t <= tp ? p.A * std::sin(p.w * t) : 0.0; });
     const NewmarkResult r = newmark_sliding_block(a, dt, p.a_y);
     MESSAGE("half-sine 2 Hz: d = " << r.d_permanent << " m, closed form " << exact);
     CHECK(r.d_permanent == doctest::Approx(exact).epsilon(0.005));
@@ -104,7 +107,8 @@ TEST_CASE("Newmark: one full sine cycle gives 0.0442 m at 2 Hz and 0.1766 m at 1
         const double exact = p.d(lo);
         CHECK(exact == doctest::Approx(quoted).epsilon(0.005));
         const double dt = 1e-3, T = 2 * kPi / p.w;
-        const auto a = sampled(2 * T, dt, [&](double t) { return t <= T ? p.A * std::sin(p.w * t) : 0.0; });
+        const auto a =
+            sampled(2 * T, dt, [&](double t) { return t <= T ? p.A * std::sin(p.w * t) : 0.0; });
         const NewmarkResult r = newmark_sliding_block(a, dt, p.a_y);
         MESSAGE("full sine " << f << " Hz: d = " << r.d_permanent << " m, closed form " << exact
                              << ", stops at " << lo << " s");
@@ -144,17 +148,20 @@ TEST_CASE("Newmark: no sliding below the yield acceleration, and separate pulses
     CHECK(r.d_permanent == 0.0);
     CHECK(r.episodes == 0);
     // Touching a_y without exceeding it does not start sliding either.
-    const auto touch = sampled(0.5, dt, [&](double t) { return t <= 0.25 ? a_y * std::sin(w * t) : 0.0; });
+    const auto touch =
+        sampled(0.5, dt, [&](double t) { return t <= 0.25 ? a_y * std::sin(w * t) : 0.0; });
     CHECK(newmark_sliding_block(touch, dt, a_y).d_permanent == doctest::Approx(0.0).scale(1e-12));
 
     // Two half-sine pulses 2 s apart: two episodes, twice the single-pulse displacement.
     const double A = 0.3 * g, tp = kPi / w;
-    const auto one = sampled(4.0, dt, [&](double t) { return t <= tp ? A * std::sin(w * t) : 0.0; });
+    const auto one =
+        sampled(4.0, dt, [&](double t) { return t <= tp ? A * std::sin(w * t) : 0.0; });
     const auto two = sampled(4.0, dt, [&](double t) {
         const double u = t >= 2.0 ? t - 2.0 : t;
         return u <= tp ? A * std::sin(w * u) : 0.0;
     });
-    const NewmarkResult r1 = newmark_sliding_block(one, dt, a_y), r2 = newmark_sliding_block(two, dt, a_y);
+    const NewmarkResult r1 = newmark_sliding_block(one, dt, a_y),
+                        r2 = newmark_sliding_block(two, dt, a_y);
     CHECK(r2.episodes == 2);
     CHECK(r2.d_permanent == doctest::Approx(2 * r1.d_permanent).epsilon(1e-6));
 }
@@ -173,7 +180,8 @@ TEST_CASE("Newmark: yield accelerations of an infinite slope, phi = 30, alpha = 
     // = (FS - 1) g sin a with FS = tan phi / tan a = 1.586.
     const double fs = std::tan(phi) / std::tan(alpha);
     const double ap = yield_acceleration_parallel(fs, alpha);
-    CHECK(ap == doctest::Approx(g * (std::cos(alpha) * std::tan(phi) - std::sin(alpha))).epsilon(1e-12));
+    CHECK(ap ==
+          doctest::Approx(g * (std::cos(alpha) * std::tan(phi) - std::sin(alpha))).epsilon(1e-12));
     CHECK(ap / g == doctest::Approx(0.201).epsilon(0.005));  // 0.2005 g
     // No resistance to spare: a slope at or steeper than phi has a zero yield acceleration.
     CHECK(yield_acceleration_horizontal(phi, phi) == 0.0);

@@ -18,7 +18,8 @@ struct CaseResult {
     MonitorSeries base;
 };
 
-inline CaseResult run_case(const std::string& config, const std::vector<Override>& overrides, const std::string& tag) {
+inline CaseResult run_case(const std::string& config, const std::vector<Override>& overrides,
+                           const std::string& tag) {
     Registry r;
     use_build_plugins(r);
     const Case c = load_case(source_dir() / config, overrides, r);

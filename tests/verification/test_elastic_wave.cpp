@@ -74,8 +74,8 @@ std::unique_ptr<Engine> probe_block(Registry& reg, const std::string& discretisa
                                     const char* max, const char* jitter = "0.1") {
     const std::string text =
         "[case]\nname = \"probe\"\n"
-        "[discretisation]\nspacing = 0.005\njitter = " + std::string(jitter) + "\nh_factor = 1.3\n" +
-        discretisation +
+        "[discretisation]\nspacing = 0.005\njitter = " +
+        std::string(jitter) + "\nh_factor = 1.3\n" + discretisation +
         "[physics]\ngravity = [0.0, 0.0]\nartificial_viscosity = { alpha = 0.0 }\n[time]\ndt = "
         "1e-9\n"
         "[materials.block]\nmodel = \"linear_elastic\"\ndensity = 1000.0\nyoung_modulus = 2.0e6\n"
@@ -106,7 +106,8 @@ TEST_CASE(
     double faces = 0;  // the top and bottom faces' rows, away from the corners
     auto worst = [&](bool corrected, const Field& f, double& interior, const char* more = "") {
         auto e = probe_block(
-            reg, std::string("gradient_correction = ") + (corrected ? "true" : "false") + "\n" + more,
+            reg,
+            std::string("gradient_correction = ") + (corrected ? "true" : "false") + "\n" + more,
             "[0.1, 0.05]");
         ParticleStore& ps = e->particles();
         const FieldId fx = ps.find(field::pos), fv = ps.find(field::vel),
@@ -147,10 +148,11 @@ TEST_CASE(
     const double quad_2 = worst(true, quadratic, in_q2, so), faces_2 = faces;
     const double lin_2 = worst(true, linear, in_l2, so);
     MESSAGE("linear field (|grad| 0.5 1/s): largest error corrected "
-            << lin_c << " 1/s, plain " << lin_p << " (interior " << in_p << "), second order " << lin_2);
+            << lin_c << " 1/s, plain " << lin_p << " (interior " << in_p << "), second order "
+            << lin_2);
     MESSAGE("quadratic field (Hessian 2-6 1/(m s)): corrected, largest error "
-            << quad_c << " 1/s, interior " << in_q << ", faces " << faces_c << "; second order " << quad_2
-            << ", interior " << in_q2 << ", faces " << faces_2);
+            << quad_c << " 1/s, interior " << in_q << ", faces " << faces_c << "; second order "
+            << quad_2 << ", interior " << in_q2 << ", faces " << faces_2);
     CHECK(lin_c < 1e-9);  // round-off: C is summed with the same cached kernel factors
     CHECK(lin_p > 0.05);  // the cut kernel sum at a surface: tens of percent of the gradient
     // A linear field has a zero Hessian: nothing is subtracted (but L~ is summed with the cached
@@ -225,7 +227,9 @@ TEST_CASE(
 // artificial force must be -eps kappa times the stress force with artificial_stress_form = "gray",
 // and nothing with "consistent" (f^n - kappa). kappa comes from artificial_stress_kappa(), which
 // the "gray" path does not use, so the first check tests it against the engine's own pair sums.
-TEST_CASE("artificial stress: Gray's form softens a linear tension by eps kappa, the consistent form not at all") {
+TEST_CASE(
+    "artificial stress: Gray's form softens a linear tension by eps kappa, the consistent form not "
+    "at all") {
     Registry reg;
     test::use_build_plugins(reg);
     const double s0 = 1000.0, g = 5000.0, eps = 0.3, n = 4.0;  // Pa, Pa/m
@@ -233,7 +237,8 @@ TEST_CASE("artificial stress: Gray's form softens a linear tension by eps kappa,
     auto bulk_ax = [&](const std::string& stabilisation) {
         auto e = probe_block(reg, "[stabilisation]\n" + stabilisation, "[0.1, 0.05]", "0.0");
         ParticleStore& ps = e->particles();
-        const FieldId fx = ps.find(field::pos), fs = ps.find(field::stress), fa = ps.find(field::acc);
+        const FieldId fx = ps.find(field::pos), fs = ps.find(field::stress),
+                      fa = ps.find(field::acc);
         std::vector<std::array<double, 2>> x0(ps.size());
         for (std::size_t i = 0; i < ps.size(); ++i) {
             x0[i] = {ps.data(fx, 0)[i], ps.data(fx, 1)[i]};
@@ -246,24 +251,29 @@ TEST_CASE("artificial stress: Gray's form softens a linear tension by eps kappa,
                 out.push_back(ps.data(fa, 0)[i]);
         return out;
     };
-    const std::string as = "artificial_stress = \"on\"\nartificial_stress_epsilon = 0.3\nartificial_stress_n = 4.0\n";
+    const std::string as =
+        "artificial_stress = \"on\"\nartificial_stress_epsilon = 0.3\nartificial_stress_n = 4.0\n";
     const auto plain = bulk_ax("artificial_stress = \"off\"\n");
     const auto gray = bulk_ax(as + "artificial_stress_form = \"gray\"\n");
     const auto consistent = bulk_ax(as + "artificial_stress_form = \"consistent\"\n");
-    const double kappa = artificial_stress_kappa(Kernel(KernelType::cubic_spline, 1.3 * 0.005), 0.005, n);
+    const double kappa =
+        artificial_stress_kappa(Kernel(KernelType::cubic_spline, 1.3 * 0.005), 0.005, n);
     REQUIRE(plain.size() > 20);
     REQUIRE(gray.size() == plain.size());
     REQUIRE(consistent.size() == plain.size());
     double worst_gray = 0, worst_consistent = 0, ratio = 0;
     for (std::size_t k = 0; k < plain.size(); ++k) {
-        const double r_gray = (gray[k] - plain[k]) / plain[k], r_cons = (consistent[k] - plain[k]) / plain[k];
+        const double r_gray = (gray[k] - plain[k]) / plain[k],
+                     r_cons = (consistent[k] - plain[k]) / plain[k];
         worst_gray = std::max(worst_gray, std::abs(r_gray + eps * kappa));
         worst_consistent = std::max(worst_consistent, std::abs(r_cons));
         ratio += r_gray / static_cast<double>(plain.size());
     }
-    MESSAGE("stress force in the bulk " << plain.front() << " m/s^2 (g / rho = " << g / 1000.0 << "); kappa = " << kappa
-            << ": Gray's artificial force / stress force = " << ratio << " (-eps kappa = " << -eps * kappa
-            << ", worst deviation " << worst_gray << "), consistent form: worst " << worst_consistent);
+    MESSAGE("stress force in the bulk "
+            << plain.front() << " m/s^2 (g / rho = " << g / 1000.0 << "); kappa = " << kappa
+            << ": Gray's artificial force / stress force = " << ratio
+            << " (-eps kappa = " << -eps * kappa << ", worst deviation " << worst_gray
+            << "), consistent form: worst " << worst_consistent);
     CHECK(kappa > 0.3);
     CHECK(kappa < 0.6);
     // the engine interpolates f^n from a table (relative error below 1e-6)

@@ -13,7 +13,8 @@ void check(const test::CaseResult& r) {
     const auto& v = r.verification;
     REQUIRE(v.kind == "geostatic");
     for (const auto& line : v.lines) MESSAGE(line);
-    for (const char* c : {"sxx", "syy", "szz"}) CHECK(v.numbers.at(std::string(c) + "_l2_error") < 0.02);
+    for (const char* c : {"sxx", "syy", "szz"})
+        CHECK(v.numbers.at(std::string(c) + "_l2_error") < 0.02);
     CHECK(v.numbers.at("max_velocity_m_s") < 1e-3 * std::sqrt(9.81 * 10.0));
     CHECK(v.passed);
 }
@@ -25,5 +26,6 @@ TEST_CASE("geostatic column settles under gravity with damping to the K0 state w
 
 TEST_CASE("geostatic column initialised with K0 stays in the K0 state within 2 %") {
     check(test::run_case("configs/verification/geostatic.toml",
-                         {{"initial.stress", "\"k0\""}, {"stages[0].duration", "0.5"}}, "geostatic-k0"));
+                         {{"initial.stress", "\"k0\""}, {"stages[0].duration", "0.5"}},
+                         "geostatic-k0"));
 }

@@ -13,8 +13,10 @@ TEST_CASE("shear column on a shaking base: surface/base amplitude 1/cos(omega H 
     const auto& v = r.verification;
     REQUIRE(v.kind == "harmonic_amplification");
     for (const auto& line : v.lines) MESSAGE(line);
-    CHECK(v.numbers.at("reference") == doctest::Approx(1.0 / std::cos(std::numbers::pi / 4)).epsilon(1e-9));
-    CHECK(std::abs(v.numbers.at("ratio") - v.numbers.at("reference")) / v.numbers.at("reference") < 0.03);
+    CHECK(v.numbers.at("reference") ==
+          doctest::Approx(1.0 / std::cos(std::numbers::pi / 4)).epsilon(1e-9));
+    CHECK(std::abs(v.numbers.at("ratio") - v.numbers.at("reference")) / v.numbers.at("reference") <
+          0.03);
 }
 
 TEST_CASE("Tang slope (shortened): PGA amplification in 1.0-2.5 and increasing with height") {
@@ -41,7 +43,8 @@ TEST_CASE("Tang slope (shortened): PGA amplification in 1.0-2.5 and increasing w
 }
 
 TEST_CASE("shear column under a sweep: first resonance at Vs/(4H) within 3 %") {
-    const auto r = test::run_case("configs/verification/shear_column_resonance.toml", {}, "resonance");
+    const auto r =
+        test::run_case("configs/verification/shear_column_resonance.toml", {}, "resonance");
     const auto& v = r.verification;
     REQUIRE(v.kind == "resonance");
     for (const auto& line : v.lines) MESSAGE(line);
@@ -92,13 +95,18 @@ Misfit misfit(const test::CaseResult& r) {
 }
 }  // namespace
 
-TEST_CASE("level deposit: free-field sides follow the 1D column within 2 %, and absorb what a rigid box reflects") {
-    const auto ff = test::run_case("configs/verification/level_deposit_ricker.toml", {}, "ricker-ff");
+TEST_CASE(
+    "level deposit: free-field sides follow the 1D column within 2 %, and absorb what a rigid box "
+    "reflects") {
+    const auto ff =
+        test::run_case("configs/verification/level_deposit_ricker.toml", {}, "ricker-ff");
     const auto box = test::run_case("configs/verification/level_deposit_ricker.toml",
-                                    {{"boundaries.sides.type", "\"fixity\""}, {"boundaries.sides.sides", "[\"left\", \"right\"]"}},
+                                    {{"boundaries.sides.type", "\"fixity\""},
+                                     {"boundaries.sides.sides", "[\"left\", \"right\"]"}},
                                     "ricker-box");
     const Misfit a = misfit(ff), b = misfit(box);
-    MESSAGE("free-field sides: max misfit " << 100 * a.max_rel << " % of the peak; rigid box: " << 100 * b.max_rel
+    MESSAGE("free-field sides: max misfit " << 100 * a.max_rel
+                                            << " % of the peak; rigid box: " << 100 * b.max_rel
                                             << " %; error energy ratio " << a.energy / b.energy);
     CHECK(a.max_rel < 0.02);
     CHECK(a.energy < 0.1 * b.energy);

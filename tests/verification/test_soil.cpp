@@ -25,7 +25,8 @@ TEST_CASE("a 2 m, 40 degree slope with Bishop FS 1.45 stands under gravity and d
     // VERIFICATION.md E.19: c = 3.2 kPa. Must settle with max displacement < 1 % of H and no
     // drift over 10 s.
     const auto r = test::run_case("configs/slope/gravity_stand_fail.toml", {}, "slope-stand");
-    const double umax = metric(r.summary, "max_displacement_m"), vmax = metric(r.summary, "max_velocity_m_s");
+    const double umax = metric(r.summary, "max_displacement_m"),
+                 vmax = metric(r.summary, "max_velocity_m_s");
     MESSAGE("stand: max displacement " << umax << " m, final max velocity " << vmax << " m/s");
     CHECK(umax < 0.01 * 2.0);
     CHECK(vmax < 1e-4);
@@ -33,14 +34,17 @@ TEST_CASE("a 2 m, 40 degree slope with Bishop FS 1.45 stands under gravity and d
 
 TEST_CASE("the same slope with Bishop FS 0.79 fails under gravity") {
     // c = 0.74 kPa: the slope must fail; within 4 s the face has moved by more than 10 % of H.
-    const auto r = test::run_case("configs/slope/gravity_stand_fail.toml",
-                                  {{"materials.soil.cohesion", "740.0"}, {"stages[1].duration", "1.0"}}, "slope-fail");
+    const auto r = test::run_case(
+        "configs/slope/gravity_stand_fail.toml",
+        {{"materials.soil.cohesion", "740.0"}, {"stages[1].duration", "1.0"}}, "slope-fail");
     const double umax = metric(r.summary, "max_displacement_m");
     MESSAGE("fail: max displacement " << umax << " m");
     CHECK(umax > 0.1 * 2.0);
 }
 
-TEST_CASE("gravity loading with Drucker-Prager: a level deposit moves < 0.1 % of its depth across the switch") {
+TEST_CASE(
+    "gravity loading with Drucker-Prager: a level deposit moves < 0.1 % of its depth across the "
+    "switch") {
     const auto r = test::run_case("configs/verification/dp_switch.toml", {}, "dp-switch");
     const double umax = metric(r.summary, "max_displacement_m");
     MESSAGE("displacement after the geostatic stage: " << umax << " m (limit 0.002 m)");
@@ -50,7 +54,8 @@ TEST_CASE("gravity loading with Drucker-Prager: a level deposit moves < 0.1 % of
 TEST_CASE("a settled Drucker-Prager deposit stays quiet: kinetic energy bounded and not growing") {
     // Long quiet run: 8 s after the geostatic stage. Bound: kinetic energy below 1e-9 of the
     // deposit's potential energy m g H / 2 (4 m x 2 m x 1472 kg/m^3: 1.16e5 J/m).
-    const auto r = test::run_case("configs/verification/dp_switch.toml", {{"stages[1].duration", "8.0"}}, "dp-quiet");
+    const auto r = test::run_case("configs/verification/dp_switch.toml",
+                                  {{"stages[1].duration", "8.0"}}, "dp-quiet");
     const double ke = metric(r.summary, "kinetic_energy_J_per_m");
     const double pe = 4.0 * 2.0 * 1472.0 * 9.81 * 1.0;
     MESSAGE("kinetic energy after 8 s: " << ke << " J/m (bound " << 1e-9 * pe << ")");
@@ -60,10 +65,12 @@ TEST_CASE("a settled Drucker-Prager deposit stays quiet: kinetic energy bounded 
 TEST_CASE("the same case runs with linear_elastic or drucker_prager by changing only model") {
     for (const char* model : {"\"linear_elastic\"", "\"drucker_prager\""}) {
         const auto r = test::run_case("configs/verification/dp_switch.toml",
-                                      {{"materials.soil.model", model}, {"stages[0].duration", "0.2"},
+                                      {{"materials.soil.model", model},
+                                       {"stages[0].duration", "0.2"},
                                        {"stages[1].duration", "0.1"}},
                                       "swap");
-        CHECK(r.summary.dump(0).find(std::string("\"constitutive\": [") + model) != std::string::npos);
+        CHECK(r.summary.dump(0).find(std::string("\"constitutive\": [") + model) !=
+              std::string::npos);
     }
 }
 
@@ -71,12 +78,17 @@ TEST_CASE("the same case runs with linear_elastic or drucker_prager by changing 
 // farthest particle instead, it moved by 6-7 % under jitter, because the front thins into a
 // trail of single particles.
 TEST_CASE("random jitter of 1 % dx: no blow-up, the same collapse run-out within 5 %") {
-    const std::vector<Override> coarse = {{"discretisation.spacing", "0.005"}, {"stages[0].duration", "0.6"}};
+    const std::vector<Override> coarse = {{"discretisation.spacing", "0.005"},
+                                          {"stages[0].duration", "0.6"}};
     auto jittered = coarse;
     jittered.push_back({"discretisation.jitter", "0.01"});
-    const double a = metric(test::run_case("configs/validation/bui2008_collapse.toml", coarse, "collapse").summary, "runout_m");
-    const double b =
-        metric(test::run_case("configs/validation/bui2008_collapse.toml", jittered, "collapse-jitter").summary, "runout_m");
+    const double a = metric(
+        test::run_case("configs/validation/bui2008_collapse.toml", coarse, "collapse").summary,
+        "runout_m");
+    const double b = metric(
+        test::run_case("configs/validation/bui2008_collapse.toml", jittered, "collapse-jitter")
+            .summary,
+        "runout_m");
     MESSAGE("run-out " << a << " m, with 1 % jitter " << b << " m");
     CHECK(std::abs(b - a) / a < 0.05);
 }
@@ -120,19 +132,22 @@ TEST_CASE("random jitter of 1 % dx: no blow-up, the same collapse run-out within
 // case reports them ([post] front_thickness, interpolated between 2 cm bin centres), dx = 5 /
 // 2.5 mm: 0.450 / 0.436 m at 5 mm thickness, 0.370 / 0.380 m at 10 mm, 0.315 / 0.314 m at 20 mm,
 // while runout_m goes 0.387 / 0.451 m.
-// The tolerances are VERIFICATION.md B.8's: run-out +-10 % (of the 0.32-0.38 m band: 0.288-0.418 m),
-// height +-5 %, failure line +-3 deg.
-TEST_CASE("Bui 2008 collapse (coarse): run-out 0.32-0.38 m +- 10 %, height 0.1 m +- 5 %, "
-          "failure line 54.9 +- 3 deg" *
-          doctest::may_fail()) {
-    const auto r = test::run_case("configs/validation/bui2008_collapse.toml", {{"discretisation.spacing", "0.005"}},
-                                  "bui-collapse");
-    const double runout = metric(r.summary, "runout_m"), height = metric(r.summary, "final_height_m"),
+// The tolerances are VERIFICATION.md B.8's: run-out +-10 % (of the 0.32-0.38 m band: 0.288-0.418
+// m), height +-5 %, failure line +-3 deg.
+TEST_CASE(
+    "Bui 2008 collapse (coarse): run-out 0.32-0.38 m +- 10 %, height 0.1 m +- 5 %, "
+    "failure line 54.9 +- 3 deg" *
+    doctest::may_fail()) {
+    const auto r = test::run_case("configs/validation/bui2008_collapse.toml",
+                                  {{"discretisation.spacing", "0.005"}}, "bui-collapse");
+    const double runout = metric(r.summary, "runout_m"),
+                 height = metric(r.summary, "final_height_m"),
                  angle = metric(r.summary, "failure_angle_deg");
-    MESSAGE("run-out " << runout << " m, final height " << height << " m, failure line " << angle << " deg");
+    MESSAGE("run-out " << runout << " m, final height " << height << " m, failure line " << angle
+                       << " deg");
     MESSAGE("deposit fronts at 5 / 10 / 20 mm thickness (m): " << front(r.summary, "0.005") << " / "
-                                                                  << front(r.summary, "0.01") << " / "
-                                                                  << front(r.summary, "0.02"));
+                                                               << front(r.summary, "0.01") << " / "
+                                                               << front(r.summary, "0.02"));
     CHECK(height == doctest::Approx(0.1).epsilon(0.05));
     CHECK(runout >= 0.9 * 0.32);
     CHECK(runout <= 1.1 * 0.38);
@@ -178,22 +193,27 @@ TEST_CASE("Drucker-Prager heap of Bui's rods: a 15 deg face stands, a 25 deg fac
 // dx = 10 mm the angle is 27.0 / 27.0 / 28.1 / 29.3 deg for thresholds of 2.5 / 5 / 10 / 20 mm
 // (and 26.8-27.3 deg for dx/4 to 2 dx at dx = 5 mm), so the 27 deg of the case above is what the
 // simulated collapse leaves, not an artefact of where "moved" starts.
-TEST_CASE("Bui 2008 collapse: the failure angle hardly depends on the moved threshold (dx/2 against 2 dx)") {
+TEST_CASE(
+    "Bui 2008 collapse: the failure angle hardly depends on the moved threshold (dx/2 against 2 "
+    "dx)") {
     auto angle = [](const char* thr, const char* tag) {
-        return metric(test::run_case("configs/validation/bui2008_collapse.toml",
-                                     {{"discretisation.spacing", "0.01"}, {"post.moved_threshold", thr}}, tag)
-                          .summary,
-                      "failure_angle_deg");
+        return metric(
+            test::run_case("configs/validation/bui2008_collapse.toml",
+                           {{"discretisation.spacing", "0.01"}, {"post.moved_threshold", thr}}, tag)
+                .summary,
+            "failure_angle_deg");
     };
     const double a = angle("0.005", "angle-thr-half"), b = angle("0.02", "angle-thr-double");
     MESSAGE("failure line " << a << " deg (moved > 5 mm), " << b << " deg (moved > 20 mm)");
     CHECK(std::abs(a - b) < 4.0);
 }
 
-TEST_CASE("column collapse a = 2: an over-frictional material (phi = 60 deg) falls below the band") {
+TEST_CASE(
+    "column collapse a = 2: an over-frictional material (phi = 60 deg) falls below the band") {
     // Negative control of VERIFICATION.md B.9: (L_inf - L0)/L0 below 2.40.
     const auto r = test::run_case("configs/validation/column_collapse_a2.toml",
-                                  {{"discretisation.spacing", "0.005"}, {"materials.rods.friction_angle", "60.0"},
+                                  {{"discretisation.spacing", "0.005"},
+                                   {"materials.rods.friction_angle", "60.0"},
                                    {"stages[0].duration", "0.6"}},
                                   "a2-negative");
     const double dl = metric(r.summary, "runout_m") / 0.1;
@@ -216,15 +236,17 @@ TEST_CASE("column collapse a = 2: an over-frictional material (phi = 60 deg) fal
 // lies between the mu(I) continuum and the rod law, above the band. The case now reports these
 // fronts itself ([post] front_thickness, interpolated between 2 cm bin centres): 5.4 / 5.1 at
 // 5 mm thickness, 4.3 / 4.0 at 10 mm, 2.4 / 2.5 at 20 mm (dx = 5 / 2.5 mm).
-TEST_CASE("column collapse a = 2: normalised run-out in [2.40, 3.60], final height / L0 in [0.8, 1.7]" *
-          doctest::may_fail()) {
-    const auto r = test::run_case("configs/validation/column_collapse_a2.toml", {{"discretisation.spacing", "0.005"}},
-                                  "a2-band");
-    const double dl = metric(r.summary, "runout_m") / 0.1, hl = metric(r.summary, "final_height_m") / 0.1;
+TEST_CASE(
+    "column collapse a = 2: normalised run-out in [2.40, 3.60], final height / L0 in [0.8, 1.7]" *
+    doctest::may_fail()) {
+    const auto r = test::run_case("configs/validation/column_collapse_a2.toml",
+                                  {{"discretisation.spacing", "0.005"}}, "a2-band");
+    const double dl = metric(r.summary, "runout_m") / 0.1,
+                 hl = metric(r.summary, "final_height_m") / 0.1;
     MESSAGE("(L_inf - L0)/L0 = " << dl << ", H_inf/L0 = " << hl);
-    MESSAGE("the same at fronts of 5 / 10 / 20 mm deposit thickness: " << front(r.summary, "0.005") / 0.1 << " / "
-                                                                       << front(r.summary, "0.01") / 0.1 << " / "
-                                                                       << front(r.summary, "0.02") / 0.1);
+    MESSAGE("the same at fronts of 5 / 10 / 20 mm deposit thickness: "
+            << front(r.summary, "0.005") / 0.1 << " / " << front(r.summary, "0.01") / 0.1 << " / "
+            << front(r.summary, "0.02") / 0.1);
     CHECK(dl >= 2.40);
     CHECK(dl <= 3.60);
     CHECK(hl >= 0.8);
@@ -255,11 +277,12 @@ TEST_CASE("oscillating plate without artificial stress shows the tensile instabi
     const std::vector<Override> short_run = {{"stages[0].duration", "0.25"}};
     auto off = short_run;
     off.push_back({"stabilisation.artificial_stress", "\"off\""});
-    const double with = zero_crossing(test::run_case("configs/verification/oscillating_plate.toml", short_run, "plate"), 2);
-    const double without =
-        zero_crossing(test::run_case("configs/verification/oscillating_plate.toml", off, "plate-off"), 2);
-    MESSAGE("second zero crossing of the tip velocity with artificial stress " << with << " s, without " << without
-                                                                             << " s (theory 0.1906 s)");
+    const double with = zero_crossing(
+        test::run_case("configs/verification/oscillating_plate.toml", short_run, "plate"), 2);
+    const double without = zero_crossing(
+        test::run_case("configs/verification/oscillating_plate.toml", off, "plate-off"), 2);
+    MESSAGE("second zero crossing of the tip velocity with artificial stress "
+            << with << " s, without " << without << " s (theory 0.1906 s)");
     CHECK(std::isfinite(with));
     CHECK((!std::isfinite(without) || without > 1.08 * with));
 }
@@ -282,8 +305,8 @@ TEST_CASE("oscillating plate without artificial stress shows the tensile instabi
 // - Left: about 1 point is the beam's own shear and rotary inertia (Timoshenko, 0.2565 s) and
 //   0.5 point the midpoint quadrature of I over 10 rows (sum y^2 dx is 1 % below H^3 / 12).
 TEST_CASE("oscillating plate: period within 5 % of Euler-Bernoulli at H/dx = 10") {
-    const auto r = test::run_case("configs/verification/oscillating_plate.toml", {{"stages[0].duration", "0.4"}},
-                                  "plate-period");
+    const auto r = test::run_case("configs/verification/oscillating_plate.toml",
+                                  {{"stages[0].duration", "0.4"}}, "plate-period");
     for (const auto& line : r.verification.lines) MESSAGE(line);
     CHECK(r.verification.numbers.at("relative_error") < 0.05);
 }

@@ -39,8 +39,8 @@ struct BoundaryCase {
 struct StageCase {
     std::string name;
     double duration = 0;
-    bool damping_critical = false;  ///< damping = "critical": 2*omega_1 of the deposit
-    double damping = 0;             ///< mass-proportional damping coefficient (1/s)
+    bool damping_critical = false;              ///< damping = "critical": 2*omega_1 of the deposit
+    double damping = 0;                         ///< mass-proportional damping coefficient (1/s)
     std::map<std::string, std::string> models;  ///< material -> model for this stage
     bool reset_displacement = false;  ///< displacement is measured from the end of this stage
     std::string ground_motion;        ///< name of a [ground_motions.NAME] entry; "" = no shaking
@@ -69,7 +69,8 @@ inline constexpr double kCantileverFirstModeKL = 1.875104068711961;
 struct InitialCase {
     std::string stress = "zero";  ///< "zero" | "k0"
     std::optional<double> k0;     ///< default nu/(1-nu) of the material
-    // Gaussian velocity pulse (wave tests): v_axis = amplitude * exp(-((x_axis - centre)/width)^2 / 2)
+    // Gaussian velocity pulse (wave tests): v_axis = amplitude * exp(-((x_axis - centre)/width)^2 /
+    // 2)
     bool pulse = false;
     int pulse_axis = 0;
     double pulse_centre = 0, pulse_width = 1, pulse_amplitude = 0;
@@ -81,28 +82,31 @@ struct InitialCase {
 
 /// Post-processing asked for by the case (metrics in summary.json).
 struct PostCase {
-    bool failure_angle = false;     ///< angle of the line separating moved from static soil
-    double moved_threshold = 0;     ///< m; 0 = dx
-    double runout_origin = 0;       ///< x from which runout_m is measured
+    bool failure_angle = false;  ///< angle of the line separating moved from static soil
+    double moved_threshold = 0;  ///< m; 0 = dx
+    double runout_origin = 0;    ///< x from which runout_m is measured
     /// m: deposit thicknesses (soil area per unit length, in bins of front_bin) at which
     /// front_at_thickness_m reports the front; empty = none
     std::vector<double> front_thickness;
-    double front_bin = 0;  ///< m; 0 = 4 spacings
-    double pga_lowpass_hz = 50;     ///< PGA from monitor velocities low-passed here (0 = raw)
+    double front_bin = 0;        ///< m; 0 = 4 spacings
+    double pga_lowpass_hz = 50;  ///< PGA from monitor velocities low-passed here (0 = raw)
     std::vector<double> thresholds{0.1, 0.2, 0.3, 0.4};  ///< m, for sliding_volume_m3
-    double slip_threshold = 0.2;       ///< m: the slip surface by displacement bounds |u| > this
-    double slip_strain = 0;            ///< shear strain bounding the sheared region; 0 = half its 99th percentile
-    double seismic_coefficient = 0;    ///< k_h of the pseudo-static Bishop FS; 0 = skip
+    double slip_threshold = 0.2;  ///< m: the slip surface by displacement bounds |u| > this
+    double slip_strain =
+        0;  ///< shear strain bounding the sheared region; 0 = half its 99th percentile
+    double seismic_coefficient = 0;  ///< k_h of the pseudo-static Bishop FS; 0 = skip
 };
 
 /// Numerical stabilisation (VERIFICATION.md D). "auto" turns an option on when an active
 /// model declares it needs it (ModelTraits).
 struct StabilisationCase {
-    std::string artificial_stress = "auto";  ///< "auto" | "on" | "off" (Monaghan 2000, Gray et al. 2001)
+    std::string artificial_stress =
+        "auto";  ///< "auto" | "on" | "off" (Monaghan 2000, Gray et al. 2001)
     double as_epsilon = 0.3;
-    double as_n = 0;                      ///< exponent; 0 = W(0)/W(dx) (Bui et al. 2008)
+    double as_n = 0;  ///< exponent; 0 = W(0)/W(dx) (Bui et al. 2008)
     /// "gray": f^n (R_i + R_j) as in Gray et al. 2001; "consistent": (f^n - kappa)(R_i + R_j),
-    /// kappa the lattice's first-moment ratio, so that a linear stress field gets no artificial force
+    /// kappa the lattice's first-moment ratio, so that a linear stress field gets no artificial
+    /// force
     std::string as_form = "gray";
     std::string regularisation = "auto";  ///< "auto" | "mls" | "shepard" | "off"
     int regularisation_every = 40;        ///< steps between stress regularisations
@@ -116,11 +120,12 @@ struct GroundMotionCase {
 };
 
 struct VerificationCase {
-    std::string kind = "none";  ///< "none" | "geostatic" | "p_wave" | "cantilever_period" | "harmonic_amplification" | "resonance"
+    std::string kind = "none";  ///< "none" | "geostatic" | "p_wave" | "cantilever_period" |
+                                ///< "harmonic_amplification" | "resonance"
     double tolerance = 0.02;
     std::vector<std::string> monitors;  ///< p_wave: two monitors along the path
     double surface_margin_h = 2.0;      ///< geostatic: "interior" is this many h from a surface
-    std::vector<double> window;         ///< harmonic_amplification: [t0, t1] (s); resonance: [f0, f1] (Hz)
+    std::vector<double> window;  ///< harmonic_amplification: [t0, t1] (s); resonance: [f0, f1] (Hz)
 };
 
 struct Case {
@@ -133,8 +138,8 @@ struct Case {
     KernelType kernel = KernelType::cubic_spline;
     double skin_factor = 0.1;  ///< Verlet skin as a fraction of h
     double jitter = 0;         ///< random initial offsets, as a fraction of dx (stability tests)
-    bool gradient_correction = true;  ///< corrected kernel gradient for the velocity gradient
-    bool momentum_correction = false;  ///< the same in the momentum equation's stress term
+    bool gradient_correction = true;       ///< corrected kernel gradient for the velocity gradient
+    bool momentum_correction = false;      ///< the same in the momentum equation's stress term
     bool second_order_correction = false;  ///< subtract the corrected gradient's second-order bias
     long long jitter_seed = 1;
 
@@ -160,7 +165,7 @@ struct Case {
     VerificationCase verification;
     PostCase post;
 
-    std::string resolved_toml;  ///< the case with every default filled in
+    std::string resolved_toml;          ///< the case with every default filled in
     std::vector<std::string> warnings;  ///< accepted but worth telling the user
 
     double h() const { return h_factor * dx; }

@@ -45,7 +45,7 @@ class Engine;
 
 /// Called by the engine; writers and post-processing implement it.
 class RunObserver {
-public:
+  public:
     virtual ~RunObserver() = default;
     virtual void on_start(const Engine&) {}
     virtual void on_monitor_sample(const Engine&) {}
@@ -86,7 +86,7 @@ struct Failure {
 };
 
 class Engine {
-public:
+  public:
     Engine(const Case& c, Registry& registry);
     ~Engine();
 
@@ -150,7 +150,7 @@ public:
     std::string group_name(std::size_t i) const;
     const std::vector<std::string>& boundary_plans() const { return boundary_plans_; }
 
-private:
+  private:
     void generate_particles();
     void setup_stabilisation();
     void init_stress_k0();
@@ -238,8 +238,8 @@ private:
     double ke_peak_ = 0, rest_since_ = -1;  ///< stop_at_rest: stage peak, time KE fell below
     std::size_t rest_steps_ = 0;
     std::vector<StageReport> stage_reports_;
-    long long rebuild_offset_ = 0;   ///< rebuilds counted before a resume, less the restoring ones
-    double wall_before_ = 0;         ///< wall seconds of the sessions before a resume
+    long long rebuild_offset_ = 0;  ///< rebuilds counted before a resume, less the restoring ones
+    double wall_before_ = 0;        ///< wall seconds of the sessions before a resume
     std::chrono::steady_clock::time_point run_wall0_{};  ///< when this session's run() began
     bool resumed_ = false;
 };

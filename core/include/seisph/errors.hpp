@@ -15,14 +15,14 @@ namespace seisph {
 /// Bad input: CLI, config or data file. Exit code 2. The message names the key's full
 /// path, the value and what is valid.
 class SEISPH_CORE_API InputError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
     ~InputError() override;
 };
 
 /// The run went numerically wrong (NaN, blow-up, particles leaving the domain). Exit 3.
 class SEISPH_CORE_API NumericalError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
     ~NumericalError() override;
 };
@@ -30,7 +30,7 @@ public:
 /// A plugin failed to load or threw. Reported as bad input (exit 2) when it happens while
 /// the case is being set up, since the user can fix it by changing the case or the path.
 class SEISPH_CORE_API PluginError : public InputError {
-public:
+  public:
     using InputError::InputError;
     ~PluginError() override;
 };

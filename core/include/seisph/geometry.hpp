@@ -15,7 +15,8 @@ bool point_in_polygon(const Vec& p, const std::vector<Vec>& poly);
 /// A simple slope (toe on the left): a base layer of `base` m under the whole model, level
 /// ground of `toe` m at the toe, a face of `height` m at `angle` (radians) and a crest of
 /// `crest` m, starting at x0. With base = 0 the model starts at the toe of the face.
-std::vector<Vec> slope_polygon(double height, double angle, double crest, double toe, double base, double x0 = 0);
+std::vector<Vec> slope_polygon(double height, double angle, double crest, double toe, double base,
+                               double x0 = 0);
 
 /// Lattice points (cell centres) inside the polygon.
 std::vector<Vec> fill_polygon(const std::vector<Vec>& poly, double dx);

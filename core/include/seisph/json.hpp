@@ -11,7 +11,7 @@
 namespace seisph {
 
 class Json {
-public:
+  public:
     using Object = std::vector<std::pair<std::string, Json>>;  // keeps insertion order
     using Array = std::vector<Json>;
     Json() : v_(nullptr) {}
@@ -26,7 +26,11 @@ public:
     Json(const char* s) : v_(std::string(s)) {}
     Json(std::string s) : v_(std::move(s)) {}
     Json(Array a) : v_(std::move(a)) {}
-    static Json object() { Json j; j.v_ = Object{}; return j; }
+    static Json object() {
+        Json j;
+        j.v_ = Object{};
+        return j;
+    }
 
     /// Object access: inserts the key when missing (the value becomes an object on demand).
     Json& operator[](const std::string& key);
@@ -47,7 +51,7 @@ public:
     /// The members of an object in their order (nullptr when this is not an object).
     const Object* members() const;
 
-private:
+  private:
     void write(std::string& out, int indent, int depth) const;
     std::variant<std::nullptr_t, bool, double, std::string, Array, Object> v_;
 };

@@ -20,8 +20,10 @@ const char* kernel_name(KernelType t);
 struct CubicSpline {
     static constexpr double support_q = 2.0;
     static constexpr double sigma_unit() {
-        if constexpr (kDim == 2) return 10.0 / (7.0 * std::numbers::pi);
-        else return 1.0 / std::numbers::pi;
+        if constexpr (kDim == 2)
+            return 10.0 / (7.0 * std::numbers::pi);
+        else
+            return 1.0 / std::numbers::pi;
     }
     static double w_q(double q) {
         if (q < 1.0) return 1.0 - 1.5 * q * q + 0.75 * q * q * q;
@@ -44,8 +46,10 @@ struct CubicSpline {
 struct WendlandC2 {
     static constexpr double support_q = 2.0;
     static constexpr double sigma_unit() {
-        if constexpr (kDim == 2) return 7.0 / (4.0 * std::numbers::pi);
-        else return 21.0 / (16.0 * std::numbers::pi);
+        if constexpr (kDim == 2)
+            return 7.0 / (4.0 * std::numbers::pi);
+        else
+            return 21.0 / (16.0 * std::numbers::pi);
     }
     static double w_q(double q) {
         if (q >= 2.0) return 0.0;
@@ -64,7 +68,7 @@ struct WendlandC2 {
 /// grad_i W_ij = (x_i - x_j) F(r_ij).
 template <class Shape>
 class KernelT {
-public:
+  public:
     explicit KernelT(double h) : h_(h), inv_h_(1.0 / h) {
         sigma_ = Shape::sigma_unit() / std::pow(h, kDim);
     }
@@ -76,14 +80,14 @@ public:
         return sigma_ * Shape::dw_q(r * inv_h_) * inv_h_ / r;
     }
 
-private:
+  private:
     double h_, inv_h_, sigma_;
 };
 
 /// Type-erased kernel for code outside hot loops (boundary set-up, diagnostics). Hot loops
 /// dispatch once on type() and use KernelT<Shape> directly.
 class Kernel {
-public:
+  public:
     Kernel(KernelType type, double h) : type_(type), h_(h) {}
     KernelType type() const { return type_; }
     double h() const { return h_; }
@@ -97,7 +101,7 @@ public:
                                                  : KernelT<WendlandC2>(h_).F(r);
     }
 
-private:
+  private:
     KernelType type_;
     double h_;
 };

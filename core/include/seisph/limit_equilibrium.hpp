@@ -66,10 +66,10 @@ struct BishopOptions {
 
 enum class CircleStatus {
     ok,
-    no_slip_mass,      ///< the lower arc does not cut the surface twice around one soil mass
-    below_base,        ///< the arc passes below the rigid base
-    no_driving,        ///< driving moment <= 0: the mass would not move towards the toe
-    small_m_alpha,     ///< m_alpha below BishopOptions::m_alpha_min
+    no_slip_mass,   ///< the lower arc does not cut the surface twice around one soil mass
+    below_base,     ///< the arc passes below the rigid base
+    no_driving,     ///< driving moment <= 0: the mass would not move towards the toe
+    small_m_alpha,  ///< m_alpha below BishopOptions::m_alpha_min
     not_converged,
 };
 const char* circle_status_name(CircleStatus s);

@@ -125,10 +125,10 @@ struct Track {
 /// A ground motion given by a sampled acceleration: integrated once at construction with the
 /// engine's scheme, then interpolated. record, sweep and synthetic are of this kind.
 class SampledMotion : public GroundMotion {
-public:
+  public:
     BaseMotion at(double t) const override { return track_.at(t); }
 
-protected:
+  protected:
     Track track_;
 };
 

@@ -27,7 +27,7 @@ struct NeighbourList {
 };
 
 class NeighbourSearch {
-public:
+  public:
     /// radius: kernel support; skin: extra radius kept in the lists.
     NeighbourSearch(double radius, double skin) : radius_(radius), skin_(skin) {}
 
@@ -47,7 +47,7 @@ public:
     /// what needs_rebuild() measures the motion from (checkpoints save them).
     const std::vector<double>& positions_at_build() const { return pos_at_build_; }
 
-private:
+  private:
     double radius_, skin_;
     NeighbourList list_;
     std::vector<std::uint32_t> order_, cell_of_, cell_start_;

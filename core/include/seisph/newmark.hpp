@@ -36,8 +36,7 @@ NewmarkResult newmark_sliding_block(std::span<const double> a, double dt, double
 /// Yield acceleration of a dry cohesionless infinite slope of angle alpha under horizontal
 /// shaking (Kramer 1996, ch. 10; from the block's limit equilibrium with the horizontal
 /// inertial force added): a_y = g tan(phi - alpha); 0 where phi <= alpha.
-double yield_acceleration_horizontal(double phi, double alpha,
-                                     double g = motion::kStandardGravity);
+double yield_acceleration_horizontal(double phi, double alpha, double g = motion::kStandardGravity);
 /// Yield acceleration for shaking parallel to the slope (Newmark 1965):
 /// a_y = (FS - 1) g sin(alpha), FS the static factor of safety (tan phi / tan alpha, dry,
 /// cohesionless); 0 where FS <= 1.

@@ -16,7 +16,7 @@ namespace seisph {
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 class RunWriter final : public RunObserver {
-public:
+  public:
     RunWriter(std::filesystem::path dir, bool progress_on_terminal, bool quiet);
 
     void on_start(const Engine&) override;
@@ -38,10 +38,11 @@ public:
     void save_state(std::vector<std::uint8_t>& out) const;
     void load_state(std::span<const std::uint8_t> in);
 
-private:
+  private:
     void write_vtu(const Engine& e, const std::filesystem::path& file) const;
     /// particles/final.csv; post's per-particle slip-surface fields are the last columns.
-    void write_csv(const Engine& e, const std::filesystem::path& file, const PostResult& post) const;
+    void write_csv(const Engine& e, const std::filesystem::path& file,
+                   const PostResult& post) const;
     void write_monitors() const;
 
     std::filesystem::path dir_;
@@ -51,12 +52,13 @@ private:
     double last_progress_wall_ = -1e9;
     std::size_t last_progress_steps_ = 0;
     VerificationResult verification_;
-    bool shaken_ = false;   // some stage has a ground motion: record the base as a monitor
+    bool shaken_ = false;  // some stage has a ground motion: record the base as a monitor
     MonitorSeries base_;
 };
 
 /// Peak |dv/dt| of a sampled velocity after a zero-phase low-pass at lowpass_hz (0 = none).
-double peak_acceleration(const std::vector<double>& t, const std::vector<double>& v, double lowpass_hz);
+double peak_acceleration(const std::vector<double>& t, const std::vector<double>& v,
+                         double lowpass_hz);
 
 /// Peak resident set size of this process (bytes).
 std::size_t peak_rss_bytes();

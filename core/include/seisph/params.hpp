@@ -14,13 +14,13 @@ namespace seisph {
 enum class ParamType { real, integer, boolean, string, real_list, string_list };
 const char* param_type_name(ParamType t);
 
-using ParamValue =
-    std::variant<double, long long, bool, std::string, std::vector<double>, std::vector<std::string>>;
+using ParamValue = std::variant<double, long long, bool, std::string, std::vector<double>,
+                                std::vector<std::string>>;
 
 struct ParamSpec {
     std::string name;
     ParamType type = ParamType::real;
-    std::string unit;                    ///< "" for dimensionless; "deg" angles are converted to rad
+    std::string unit;  ///< "" for dimensionless; "deg" angles are converted to rad
     std::optional<ParamValue> fallback;  ///< default; none = required
     double min = -std::numeric_limits<double>::infinity();
     double max = std::numeric_limits<double>::infinity();
@@ -43,15 +43,15 @@ ParamSpec int_param(std::string name, std::optional<long long> fallback, std::st
 ParamSpec bool_param(std::string name, bool fallback, std::string doc);
 ParamSpec string_param(std::string name, std::optional<std::string> fallback,
                        std::vector<std::string> choices, std::string doc);
-ParamSpec reals_param(std::string name, std::string unit, std::optional<std::vector<double>> fallback,
-                      int length, std::string doc);
+ParamSpec reals_param(std::string name, std::string unit,
+                      std::optional<std::vector<double>> fallback, int length, std::string doc);
 ParamSpec strings_param(std::string name, std::optional<std::vector<std::string>> fallback,
                         std::vector<std::string> choices, std::string doc);
 
 /// Validated values of one parameter set, keyed by name. Angles declared in "deg" are
 /// stored in radians.
 class ParamValues {
-public:
+  public:
     void set(const std::string& name, ParamValue v) { values_[name] = std::move(v); }
     bool has(const std::string& name) const { return values_.count(name) != 0; }
     double real(const std::string& name) const;
@@ -62,7 +62,7 @@ public:
     const std::vector<std::string>& strings(const std::string& name) const;
     const std::map<std::string, ParamValue>& all() const { return values_; }
 
-private:
+  private:
     const ParamValue& at(const std::string& name) const;
     std::map<std::string, ParamValue> values_;
 };

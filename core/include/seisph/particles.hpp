@@ -27,7 +27,7 @@ namespace seisph {
 using FieldId = int;
 
 class ParticleStore {
-public:
+  public:
     /// Register a field (or return the existing one, which must have the same width).
     FieldId add_field(const std::string& name, int components = 1, double initial = 0.0);
     /// -1 when the field is not registered.
@@ -63,7 +63,7 @@ public:
     std::vector<std::uint16_t> group;  ///< which body or boundary plugin made the particle
     std::vector<std::uint32_t> id;     ///< original index, stable across reordering
 
-private:
+  private:
     struct Field {
         std::string name;
         double initial = 0;

@@ -109,19 +109,19 @@ struct ElasticModuli {
 /// soil, e.g. free-field columns). `defined` is false for a model without one (elastic).
 struct ShearStrength {
     bool defined = false;
-    double cohesion = 0;        ///< Pa
-    double friction_deg = 0;    ///< degrees
+    double cohesion = 0;      ///< Pa
+    double friction_deg = 0;  ///< degrees
 };
 
 /// A batch of particles of one material whose stress is to be advanced by dt.
 /// The engine has applied the Jaumann (spin) rotation already (Jaumann rate is kinematic,
 /// the same for every model); the model adds the material part from the strain rate.
 struct StressBatch {
-    ParticleStore* store = nullptr;         ///< for model-specific fields (resolved in bind)
-    std::span<const std::uint32_t> index;   ///< particles to update
+    ParticleStore* store = nullptr;        ///< for model-specific fields (resolved in bind)
+    std::span<const std::uint32_t> index;  ///< particles to update
     double dt = 0;
-    double* s[6] = {};                      ///< stress xx yy zz xy xz yz, in/out; xz, yz are null in 2D
-    const double* L[kDim * kDim] = {};      ///< velocity gradient dv_a/dx_b, row-major
+    double* s[6] = {};                  ///< stress xx yy zz xy xz yz, in/out; xz, yz are null in 2D
+    const double* L[kDim * kDim] = {};  ///< velocity gradient dv_a/dx_b, row-major
     const double* rho = nullptr;
 };
 
@@ -162,7 +162,7 @@ struct ModelTraits {
 };
 
 class ConstitutiveModel {
-public:
+  public:
     virtual ~ConstitutiveModel() = default;
     virtual ModelTraits traits() const { return {}; }
     /// Register the per-particle state the model keeps (e.g. eps_p). Called once.
@@ -185,7 +185,7 @@ struct BaseMotion {
 };
 
 class GroundMotion {
-public:
+  public:
     virtual ~GroundMotion() = default;
     /// Base acceleration, velocity and displacement at time t (s, case time).
     virtual BaseMotion at(double t) const = 0;
@@ -199,8 +199,8 @@ public:
 /// What the engine knows of the scene when boundaries generate their particles.
 struct BodyInfo {
     std::string name;
-    Vec lo{}, hi{};       ///< bounding box of the body's particles' cells
-    double density = 0;   ///< of the body's material
+    Vec lo{}, hi{};      ///< bounding box of the body's particles' cells
+    double density = 0;  ///< of the body's material
     std::uint8_t material = 0;
     ElasticModuli elastic{};   ///< of the material's first-stage model
     ShearStrength strength{};  ///< of the first of the material's models that has one
@@ -237,7 +237,7 @@ enum BoundaryPhase : unsigned {
 };
 
 class Boundary {
-public:
+  public:
     virtual ~Boundary() = default;
     virtual unsigned phases() const = 0;
     /// Create the boundary's particles: append to the store with this group and set pos
@@ -264,6 +264,8 @@ std::size_t add_boundary_particle(ParticleStore& store, Kind kind, std::uint16_t
 
 }  // namespace seisph
 
-#define SEISPH_PLUGIN(registry_arg)                                                        \
-    extern "C" SEISPH_EXPORT int seisph_plugin_api_version() { return seisph::kPluginApiVersion; } \
+#define SEISPH_PLUGIN(registry_arg)                            \
+    extern "C" SEISPH_EXPORT int seisph_plugin_api_version() { \
+        return seisph::kPluginApiVersion;                      \
+    }                                                          \
     extern "C" SEISPH_EXPORT void seisph_register_plugin(seisph::Registry& registry_arg)

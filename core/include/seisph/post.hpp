@@ -126,7 +126,8 @@ VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorS
 /// First-mode period (s) of a clamped-free Timoshenko beam of unit width, thickness H, length L
 /// (bending modulus E, shear modulus G, shear coefficient kappa, density rho); NaN beyond the
 /// frequency equation's range (b r s >= 1).
-double timoshenko_cantilever_period(double E, double G, double kappa, double rho, double H, double L);
+double timoshenko_cantilever_period(double E, double G, double kappa, double rho, double H,
+                                    double L);
 /// Shear column: steady surface/base amplitude against 1/|cos(omega H/Vs)|; `base` is the
 /// recorded input motion.
 VerificationResult verify_harmonic_amplification(const Engine& e,

@@ -27,7 +27,7 @@ template <class T>
 using Factory = std::function<std::unique_ptr<T>(const ParamValues&)>;
 
 class Registry {
-public:
+  public:
     Registry();
     ~Registry();
     Registry(const Registry&) = delete;
@@ -68,7 +68,7 @@ public:
     std::shared_ptr<GroundMotion> make_ground_motion(const std::string& name,
                                                      const ParamValues& params);
 
-private:
+  private:
     struct Entry;
     Entry& entry(const std::string& name, PluginKind kind);
     void add(PluginKind kind, std::string name, std::string doc, std::vector<ParamSpec> params,

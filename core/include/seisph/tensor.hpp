@@ -15,7 +15,9 @@ inline double get(const Sym3& s, int a, int b) {
     return v[kVoigt[a][b]];
 }
 
-inline double mean_stress(const Sym3& s) { return s.trace() / 3.0; }
+inline double mean_stress(const Sym3& s) {
+    return s.trace() / 3.0;
+}
 
 /// Deviatoric part.
 inline Sym3 deviator(const Sym3& s) {
@@ -26,7 +28,8 @@ inline Sym3 deviator(const Sym3& s) {
 /// Second invariant of the deviator J2 = s:s / 2.
 inline double j2(const Sym3& s) {
     const Sym3 d = deviator(s);
-    return 0.5 * (d.xx * d.xx + d.yy * d.yy + d.zz * d.zz) + d.xy * d.xy + d.xz * d.xz + d.yz * d.yz;
+    return 0.5 * (d.xx * d.xx + d.yy * d.yy + d.zz * d.zz) + d.xy * d.xy + d.xz * d.xz +
+           d.yz * d.yz;
 }
 
 /// Third invariant: det(sigma).
@@ -40,7 +43,8 @@ inline double det(const Sym3& s) {
 /// so that a stress carried by a rigid rotation keeps its invariants (to O(dt^2) per step).
 /// `w` holds the three independent spin components W_xy, W_xz, W_yz (W_ab = -W_ba).
 inline void jaumann_rotate(Sym3& s, double wxy, double wxz, double wyz, double dt) {
-    // (W s - s W)_ab = sum_k W_ak s_kb - s_ak W_kb; W = [[0, wxy, wxz], [-wxy, 0, wyz], [-wxz, -wyz, 0]]
+    // (W s - s W)_ab = sum_k W_ak s_kb - s_ak W_kb; W = [[0, wxy, wxz], [-wxy, 0, wyz], [-wxz,
+    // -wyz, 0]]
     const double W[3][3] = {{0, wxy, wxz}, {-wxy, 0, wyz}, {-wxz, -wyz, 0}};
     const double S[3][3] = {{s.xx, s.xy, s.xz}, {s.xy, s.yy, s.yz}, {s.xz, s.yz, s.zz}};
     double R[3][3];

@@ -37,7 +37,9 @@ inline constexpr int kStressComponents = kDim == 2 ? 4 : 6;
 /// the free-field side particles driven by a one-dimensional free-field column.
 enum class Kind : std::uint8_t { soil = 0, wall = 1, fixity = 2, free_field = 3 };
 
-inline constexpr bool is_dynamic(Kind k) { return k == Kind::soil; }
+inline constexpr bool is_dynamic(Kind k) {
+    return k == Kind::soil;
+}
 
 const char* kind_name(Kind k);
 

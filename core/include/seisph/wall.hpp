@@ -25,11 +25,12 @@ struct WallLayers {
 
 /// The box a wall-like boundary builds around: the configured corners (two kDim lists), or
 /// the bodies' bounding box when both are empty.
-void wall_box(const std::vector<double>& lo_param, const std::vector<double>& hi_param, const SceneInfo& scene,
-              Vec& lo, Vec& hi);
+void wall_box(const std::vector<double>& lo_param, const std::vector<double>& hi_param,
+              const SceneInfo& scene, Vec& lo, Vec& hi);
 /// Declarations of the parameters every layered wall takes: min, max (the box, default around
 /// all bodies), sides (with this default), layers, density.
-std::vector<ParamSpec> wall_box_params(std::vector<std::string> default_sides, const std::string& sides_doc);
+std::vector<ParamSpec> wall_box_params(std::vector<std::string> default_sides,
+                                       const std::string& sides_doc);
 
 /// Layers that cover the kernel support when `requested` is 0.
 int wall_layer_count(int requested, const SceneInfo& scene);
@@ -60,8 +61,8 @@ inline int wall_side_of_normal(double nx, double ny) {
 struct WallExtrapolation {
     FieldId normal = -1;
     bool free_slip[wall_side_count] = {};  ///< per side (wall_side_of_normal); default no-slip
-    bool mirror_velocity = true;  ///< false: v_w = wall_velocity (unless copy_velocity)
-    bool copy_velocity = false;   ///< v_w = the soil's velocity (no kinematic constraint)
+    bool mirror_velocity = true;           ///< false: v_w = wall_velocity (unless copy_velocity)
+    bool copy_velocity = false;            ///< v_w = the soil's velocity (no kinematic constraint)
     Vec wall_velocity{};
     Vec wall_acceleration{};
 };

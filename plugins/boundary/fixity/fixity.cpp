@@ -18,11 +18,12 @@ namespace {
 using namespace seisph;
 
 class Fixity final : public Boundary {
-public:
+  public:
     explicit Fixity(const ParamValues& p) : beta_max_(p.real("beta_max")) {
         box_lo_ = p.reals("min"), box_hi_ = p.reals("max");
         if (box_lo_.size() != box_hi_.size() || (box_lo_.size() != 0 && box_lo_.size() != kDim))
-            throw InputError("fixity: min and max must both be given as [x, y], or both be left out");
+            throw InputError(
+                "fixity: min and max must both be given as [x, y], or both be left out");
         for (const auto& s : p.strings("sides")) walls_.sides[wall_side_from_name(s)] = true;
         layers_ = static_cast<int>(p.integer("layers"));
         density_ = p.real("density");
@@ -30,7 +31,9 @@ public:
         ex_.mirror_velocity = false;  // the particles carry the seismic velocity itself
     }
 
-    unsigned phases() const override { return kPhasePreInteraction | kPhaseAfterKick | kPhasePostIntegration; }
+    unsigned phases() const override {
+        return kPhasePreInteraction | kPhaseAfterKick | kPhasePostIntegration;
+    }
 
     void bind(ParticleStore& ps) override {
         ex_.normal = ps.add_field(field::normal, kDim);
@@ -74,7 +77,7 @@ public:
     }
     std::string describe() const override { return describe_; }
 
-private:
+  private:
     static void set_velocity(const BoundaryStep& st, const Vec& v) {
         ParticleStore& ps = st.store;
         const FieldId fv = ps.require(field::vel);
@@ -95,8 +98,12 @@ private:
 }  // namespace
 
 SEISPH_PLUGIN(registry) {
-    auto params = wall_box_params({"bottom"}, "layers to build (a shaking-table box: bottom, left, right)");
-    params.push_back(real_param("beta_max", "-", 1.5, "cap of beta = 1 + d_B/d_A in eq. 11").range(1.0, 10.0));
-    registry.add_boundary("fixity", "shaking base: particle layers moving with the ground motion, eq. 11 virtual velocity",
-                          std::move(params), [](const ParamValues& p) { return std::make_unique<Fixity>(p); });
+    auto params =
+        wall_box_params({"bottom"}, "layers to build (a shaking-table box: bottom, left, right)");
+    params.push_back(
+        real_param("beta_max", "-", 1.5, "cap of beta = 1 + d_B/d_A in eq. 11").range(1.0, 10.0));
+    registry.add_boundary(
+        "fixity",
+        "shaking base: particle layers moving with the ground motion, eq. 11 virtual velocity",
+        std::move(params), [](const ParamValues& p) { return std::make_unique<Fixity>(p); });
 }

@@ -65,12 +65,13 @@ struct Column {
 };
 
 class FreeField final : public Boundary {
-public:
+  public:
     explicit FreeField(const ParamValues& p) : dashpots_(p.boolean("dashpots")) {
         for (const auto& s : p.strings("sides")) {
             const int k = wall_side_from_name(s);
             if (k != wall_left && k != wall_right)
-                throw InputError("free_field: sides must be \"left\" and/or \"right\", not \"" + s + "\"");
+                throw InputError("free_field: sides must be \"left\" and/or \"right\", not \"" + s +
+                                 "\"");
             walls_.sides[k] = true;
         }
         layers_ = static_cast<int>(p.integer("layers"));
@@ -81,7 +82,9 @@ public:
         ex_.copy_velocity = true;
     }
 
-    unsigned phases() const override { return kPhasePreInteraction | kPhaseAfterKick | kPhasePostIntegration; }
+    unsigned phases() const override {
+        return kPhasePreInteraction | kPhaseAfterKick | kPhasePostIntegration;
+    }
 
     void bind(ParticleStore& ps) override {
         ex_.normal = ps.add_field(field::normal, kDim);
@@ -94,10 +97,12 @@ public:
         Vec lo{}, hi{};
         lo.fill(INFINITY), hi.fill(-INFINITY);
         for (const auto& b : scene.bodies)
-            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], b.lo[d]), hi[d] = std::max(hi[d], b.hi[d]);
+            for (int d = 0; d < kDim; ++d)
+                lo[d] = std::min(lo[d], b.lo[d]), hi[d] = std::max(hi[d], b.hi[d]);
         const BodyInfo& mat = scene.bodies.front();
         const double nu = mat.elastic.poisson();
-        const int L = layers_ > 0 ? layers_ : static_cast<int>(std::ceil(scene.support / scene.dx - 1e-9));
+        const int L =
+            layers_ > 0 ? layers_ : static_cast<int>(std::ceil(scene.support / scene.dx - 1e-9));
         std::ostringstream os;
         os << "free_field: " << L << " layers,";
         for (int side : {wall_left, wall_right}) {
@@ -108,7 +113,8 @@ public:
             double top = lo[1];
             for (const auto& b : scene.bodies)
                 for (double y = lo[1] + 0.5 * scene.dx; y < hi[1]; y += scene.dx)
-                    if (point_in_polygon({xs, y}, b.polygon)) top = std::max(top, y + 0.5 * scene.dx);
+                    if (point_in_polygon({xs, y}, b.polygon))
+                        top = std::max(top, y + 0.5 * scene.dx);
             Column& c = columns_[side == wall_left ? 0 : 1];
             c.rho = mat.density, c.G = mat.elastic.shear, c.M = mat.elastic.p_wave_modulus();
             c.lambda = c.M - 2 * c.G;
@@ -122,8 +128,8 @@ public:
                 if (coh < 0) coh = from_soil ? mat.strength.cohesion : 0.0;
             }
             if (phi_deg > 0 || coh > 0) {
-                // Elastic-perfectly plastic in shear on horizontal planes: |tau| <= c + sigma_v tan(phi),
-                // sigma_v the geostatic vertical stress at the cell centre.
+                // Elastic-perfectly plastic in shear on horizontal planes: |tau| <= c + sigma_v
+                // tan(phi), sigma_v the geostatic vertical stress at the cell centre.
                 c.tau_max.resize(c.tau.size());
                 const double g = -scene.gravity[kDim - 1];
                 for (std::size_t j = 0; j < c.tau.size(); ++j) {
@@ -138,11 +144,14 @@ public:
             w.density = mat.density;
             const std::size_t first = ps.size();
             add_wall_layers(ps, w, group, scene.dx, ex_.normal);
-            for (std::size_t i = first; i < ps.size(); ++i) ps.data(f_side_)[i] = side == wall_left ? 0.0 : 1.0;
-            os << ' ' << wall_side_name(side) << " (column " << c.height << " m, Vs " << std::sqrt(c.G / c.rho)
-               << " m/s, K0 " << c.k0;
-            if (c.tau_max.empty()) os << ", elastic)";
-            else os << ", |tau| <= " << coh << " Pa + sigma_v tan " << phi_deg << " deg)";
+            for (std::size_t i = first; i < ps.size(); ++i)
+                ps.data(f_side_)[i] = side == wall_left ? 0.0 : 1.0;
+            os << ' ' << wall_side_name(side) << " (column " << c.height << " m, Vs "
+               << std::sqrt(c.G / c.rho) << " m/s, K0 " << c.k0;
+            if (c.tau_max.empty())
+                os << ", elastic)";
+            else
+                os << ", |tau| <= " << coh << " Pa + sigma_v tan " << phi_deg << " deg)";
         }
         os << (dashpots_ ? ", Lysmer dashpots" : ", no dashpots");
         os << "; soil that crosses a side face is put back on it";
@@ -189,14 +198,15 @@ public:
             throw std::runtime_error("free_field: unexpected bytes after the column state");
     }
 
-private:
+  private:
     // The free field stands for the soil that continues beyond the model: nothing flows into
     // it. The side particles carry a prescribed stress, not a pressure that grows with
     // penetration, so under strong shaking a soil particle can be pushed through the layers
     // and leave the domain. A soil particle that crosses a side face is put back on the face
     // (which moves with the base) and loses its velocity into the column, relative to the
     // base. "Put back" is a reflection about the face, limited to dx/2 inside it: projecting
-    // onto the face itself would stack particles at one x, where pairs can coincide. Particles that stay inside are untouched, so the wave transmission is unchanged.
+    // onto the face itself would stack particles at one x, where pairs can coincide. Particles that
+    // stay inside are untouched, so the wave transmission is unchanged.
     void contain_soil(const BoundaryStep& st) {
         ParticleStore& ps = st.store;
         const FieldId fp = ps.require(field::pos), fv = ps.require(field::vel);
@@ -205,7 +215,8 @@ private:
         const Kind* kind = ps.kind.data();
         const std::size_t n = ps.owned();
         const bool left = !columns_[0].tau.empty(), right = !columns_[1].tau.empty();
-        const double xl = face_[0] + st.base.disp[0], xr = face_[1] + st.base.disp[0], vb = st.base.vel[0];
+        const double xl = face_[0] + st.base.disp[0], xr = face_[1] + st.base.disp[0],
+                     vb = st.base.vel[0];
         for (std::size_t i = 0; i < n; ++i) {
             if (kind[i] != Kind::soil) continue;
             if (left && x[i] < xl) {
@@ -219,9 +230,11 @@ private:
     }
 
     void impose(const BoundaryStep& st, bool with_stress) {
-        extrapolate_wall(st, ex_, with_stress);  // velocity copied from the soil, stress extrapolated
+        extrapolate_wall(st, ex_,
+                         with_stress);  // velocity copied from the soil, stress extrapolated
         ParticleStore& ps = st.store;
-        const FieldId fp = ps.require(field::pos), fv = ps.require(field::vel), fs = ps.require(field::stress);
+        const FieldId fp = ps.require(field::pos), fv = ps.require(field::vel),
+                      fs = ps.require(field::stress);
         const double* side = ps.data(f_side_);
         if (!with_stress) return;
         for (std::uint32_t i : st.own) {
@@ -229,7 +242,8 @@ private:
             const double s = (ps.data(fp, 1)[i] - c.y_base) / c.dy;  // position in node units
             const double depth = std::max(0.0, c.y_base + c.height - ps.data(fp, 1)[i]);
             const double syy_ff = -c.rho * gravity_ * depth + Column::at_cells(c.syy, s);
-            const double sxx_ff = c.k0 * (-c.rho * gravity_ * depth) + c.lambda / c.M * Column::at_cells(c.syy, s);
+            const double sxx_ff =
+                c.k0 * (-c.rho * gravity_ * depth) + c.lambda / c.M * Column::at_cells(c.syy, s);
             const double sxy_ff = Column::at_cells(c.tau, s);
             (void)syy_ff;
             // outward normal of the soil at this side: opposite of the particles' normal
@@ -265,19 +279,27 @@ private:
 }  // namespace
 
 SEISPH_PLUGIN(registry) {
-    auto layers = int_param("layers", 0, "boundary layers (0 = enough to cover the kernel support)");
+    auto layers =
+        int_param("layers", 0, "boundary layers (0 = enough to cover the kernel support)");
     layers.range(0, 20);
     registry.add_boundary(
         "free_field", "absorbing lateral boundaries: 1D free-field columns with Lysmer dashpots",
         {
-            strings_param("sides", std::vector<std::string>{"left", "right"}, {"left", "right"}, "sides to build"),
-            bool_param("dashpots", true, "viscous dashpots on the difference between soil and free-field motion"),
-            real_param("k0", "-", 0.0, "lateral earth pressure coefficient of the free field (0 = nu/(1-nu))").range(0, 10),
+            strings_param("sides", std::vector<std::string>{"left", "right"}, {"left", "right"},
+                          "sides to build"),
+            bool_param("dashpots", true,
+                       "viscous dashpots on the difference between soil and free-field motion"),
+            real_param("k0", "-", 0.0,
+                       "lateral earth pressure coefficient of the free field (0 = nu/(1-nu))")
+                .range(0, 10),
             real_param("friction_angle", "deg", -1.0,
-                       "friction angle of the free-field columns: their shear stress is capped at c + sigma_v tan(phi), "
-                       "as the soil's would be (-1 = the soil model's own; 0 with cohesion 0 = elastic columns)")
+                       "friction angle of the free-field columns: their shear stress is capped at "
+                       "c + sigma_v tan(phi), "
+                       "as the soil's would be (-1 = the soil model's own; 0 with cohesion 0 = "
+                       "elastic columns)")
                 .range(-1.0, 90.0, false, true),
-            real_param("cohesion", "Pa", -1.0, "cohesion of the free-field columns (-1 = the soil model's own)")
+            real_param("cohesion", "Pa", -1.0,
+                       "cohesion of the free-field columns (-1 = the soil model's own)")
                 .range(-1.0, INFINITY),
             layers,
         },

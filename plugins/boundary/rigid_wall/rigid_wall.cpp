@@ -17,17 +17,20 @@ namespace {
 using namespace seisph;
 
 class RigidWall final : public Boundary {
-public:
+  public:
     explicit RigidWall(const ParamValues& p) {
         box_lo_ = p.reals("min"), box_hi_ = p.reals("max");
         if (box_lo_.size() != box_hi_.size() || (box_lo_.size() != 0 && box_lo_.size() != kDim))
-            throw InputError("rigid_wall: min and max must both be given as [x, y], or both be left out");
+            throw InputError(
+                "rigid_wall: min and max must both be given as [x, y], or both be left out");
         for (std::size_t d = 0; d < box_lo_.size(); ++d)
-            if (!(box_hi_[d] > box_lo_[d])) throw InputError("rigid_wall: max must exceed min in every coordinate");
+            if (!(box_hi_[d] > box_lo_[d]))
+                throw InputError("rigid_wall: max must exceed min in every coordinate");
         for (const auto& s : p.strings("sides")) walls_.sides[wall_side_from_name(s)] = true;
         const bool free = p.string("slip") == "free_slip";
         for (int k = 0; k < wall_side_count; ++k) walls_.free_slip[k] = free;
-        for (const auto& s : p.strings("free_slip_sides")) walls_.free_slip[wall_side_from_name(s)] = true;
+        for (const auto& s : p.strings("free_slip_sides"))
+            walls_.free_slip[wall_side_from_name(s)] = true;
         layers_ = static_cast<int>(p.integer("layers"));
         ex_.mirror_velocity = p.string("velocity") == "mirror";
         density_ = p.real("density");
@@ -35,9 +38,7 @@ public:
 
     unsigned phases() const override { return kPhasePreInteraction | kPhaseAfterKick; }
 
-    void bind(ParticleStore& ps) override {
-        ex_.normal = ps.add_field(field::normal, kDim);
-    }
+    void bind(ParticleStore& ps) override { ex_.normal = ps.add_field(field::normal, kDim); }
 
     void generate(ParticleStore& ps, const SceneInfo& scene, std::uint16_t group) override {
         Vec lo{}, hi{};
@@ -46,12 +47,15 @@ public:
         walls_.layers = wall_layer_count(layers_, scene);
         walls_.density = wall_density(density_, scene);
         add_wall_layers(ps, walls_, group, scene.dx, ex_.normal);
-        std::copy(std::begin(walls_.free_slip), std::end(walls_.free_slip), std::begin(ex_.free_slip));
+        std::copy(std::begin(walls_.free_slip), std::end(walls_.free_slip),
+                  std::begin(ex_.free_slip));
         std::ostringstream os;
         os << "rigid_wall: " << walls_.layers << " layers on";
         for (int k = 0; k < wall_side_count; ++k)
-            if (walls_.sides[k]) os << ' ' << wall_side_name(k) << (walls_.free_slip[k] ? "(free-slip)" : "(no-slip)");
- os << (ex_.mirror_velocity ? "" : ", fixed velocity");
+            if (walls_.sides[k])
+                os << ' ' << wall_side_name(k)
+                   << (walls_.free_slip[k] ? "(free-slip)" : "(no-slip)");
+        os << (ex_.mirror_velocity ? "" : ", fixed velocity");
         os << ", box [" << lo[0] << ", " << hi[0] << "] x [" << lo[1] << ", " << hi[1] << "]";
         describe_ = os.str();
     }
@@ -62,7 +66,7 @@ public:
     void after_kick(const BoundaryStep& st) override { extrapolate_wall(st, ex_, false); }
     std::string describe() const override { return describe_; }
 
-private:
+  private:
     std::vector<double> box_lo_, box_hi_;
     WallLayers walls_;
     WallExtrapolation ex_;  // fixed walls: zero wall velocity and acceleration
@@ -76,12 +80,15 @@ private:
 SEISPH_PLUGIN(registry) {
     const std::vector<std::string> sides = {"bottom", "top", "left", "right"};
     auto params = wall_box_params({"bottom", "left", "right"}, "walls to build");
-    params.push_back(string_param("slip", "no_slip", {"no_slip", "free_slip"}, "tangential condition on every side"));
+    params.push_back(string_param("slip", "no_slip", {"no_slip", "free_slip"},
+                                  "tangential condition on every side"));
     params.push_back(strings_param("free_slip_sides", std::vector<std::string>{}, sides,
                                    "sides that are free-slip regardless of slip"));
-    params.push_back(string_param("velocity", "mirror", {"mirror", "fixed"},
-                                  "virtual velocity: mirrored soil velocity (slip condition at the face) or the wall's "
-                                  "own (zero: a clamp that also holds rotation, as for a cantilever)"));
-    registry.add_boundary("rigid_wall", "fixed walls around a box: base, sides, lid; no-slip or free-slip",
-                          std::move(params), [](const ParamValues& p) { return std::make_unique<RigidWall>(p); });
+    params.push_back(string_param(
+        "velocity", "mirror", {"mirror", "fixed"},
+        "virtual velocity: mirrored soil velocity (slip condition at the face) or the wall's "
+        "own (zero: a clamp that also holds rotation, as for a cantilever)"));
+    registry.add_boundary(
+        "rigid_wall", "fixed walls around a box: base, sides, lid; no-slip or free-slip",
+        std::move(params), [](const ParamValues& p) { return std::make_unique<RigidWall>(p); });
 }

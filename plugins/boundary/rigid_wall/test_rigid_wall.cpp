@@ -58,11 +58,13 @@ TEST_CASE("rigid_wall extrapolates a hydrostatic stress across the base and mirr
     SceneInfo scene{dx, 0.12, 0.24, {0, -g}, std::span<const BodyInfo>(&body, 1)};
     wall->generate(ps, scene, 1);
     const std::size_t n_wall = ps.size();
-    const FieldId fp = ps.require(field::pos), fs = ps.require(field::stress), fv = ps.require(field::vel);
+    const FieldId fp = ps.require(field::pos), fs = ps.require(field::stress),
+                  fv = ps.require(field::vel);
     // soil above: sigma = -rho g (1 - y) I, velocity (0.1, 0)
     for (int j = 0; j < 10; ++j)
         for (int i = 0; i < 10; ++i) {
-            const std::size_t k = add_boundary_particle(ps, Kind::soil, 0, {(i + 0.5) * dx, (j + 0.5) * dx}, rho, dx);
+            const std::size_t k =
+                add_boundary_particle(ps, Kind::soil, 0, {(i + 0.5) * dx, (j + 0.5) * dx}, rho, dx);
             const double s = -rho * g * (1.0 - (j + 0.5) * dx);
             ps.data(fs, 0)[k] = ps.data(fs, 1)[k] = ps.data(fs, 2)[k] = s;
             ps.data(fv, 0)[k] = 0.1;

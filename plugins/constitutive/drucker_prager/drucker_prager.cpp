@@ -2,13 +2,14 @@
 // Bui et al. (2008)'s tension-cracking and scaling-back corrections, the model of the
 // paper's eqs. 6-10. The per-point algorithm lives in drucker_prager.hpp; this file only
 // declares the parameters and loops a batch.
+#include "drucker_prager.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 
-#include "drucker_prager.hpp"
 #include "seisph/plugin.hpp"
 #include "seisph/registry.hpp"
 
@@ -32,7 +33,7 @@ dp::FitKind parse_fit(const std::string& s) {
 }
 
 class DruckerPrager final : public ConstitutiveModel {
-public:
+  public:
     explicit DruckerPrager(const ParamValues& p) {
         const double E = p.real("young_modulus"), nu = p.real("poisson_ratio");
         const double phi = p.real("friction_angle");  // rad (declared in deg)
@@ -48,7 +49,8 @@ public:
         // CLI handles it after the registry has unloaded the library (a crash in what()).
         if (psi > phi + 1e-12)
             throw std::invalid_argument("dilatancy_angle (" + deg(psi) +
-                                        " deg) must not exceed friction_angle (" + deg(phi) + " deg)");
+                                        " deg) must not exceed friction_angle (" + deg(phi) +
+                                        " deg)");
         const dp::Fit f = dp::fit(phi, c, parse_fit(fit));
         mat_.K = E / (3 * (1 - 2 * nu));
         mat_.G = E / (2 * (1 + nu));
@@ -83,7 +85,7 @@ public:
         }
     }
 
-private:
+  private:
     dp::Params mat_;
     bool cohesive_ = false;
     double cohesion_ = 0, friction_deg_ = 0;
@@ -94,10 +96,13 @@ private:
 SEISPH_PLUGIN(registry) {
     registry.add_constitutive(
         "drucker_prager",
-        "Drucker-Prager elasto-plasticity, non-associated flow, Bui et al. (2008) stress corrections",
+        "Drucker-Prager elasto-plasticity, non-associated flow, Bui et al. (2008) stress "
+        "corrections",
         {
-            real_param("young_modulus", "Pa", std::nullopt, "Young's modulus E").range(0, INFINITY, true),
-            real_param("poisson_ratio", "-", std::nullopt, "Poisson's ratio nu").range(0.0, 0.5, false, true),
+            real_param("young_modulus", "Pa", std::nullopt, "Young's modulus E")
+                .range(0, INFINITY, true),
+            real_param("poisson_ratio", "-", std::nullopt, "Poisson's ratio nu")
+                .range(0.0, 0.5, false, true),
             real_param("friction_angle", "deg", std::nullopt, "Mohr-Coulomb friction angle phi")
                 .range(0.0, 90.0, false, true),
             real_param("cohesion", "Pa", 0.0, "Mohr-Coulomb cohesion c").range(0, INFINITY),

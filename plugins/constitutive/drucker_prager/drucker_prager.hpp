@@ -65,8 +65,12 @@ inline double yield(const Sym3& s, const Fit& f) {
 /// Hooke increment 2G de + K d(eps_v) delta for a strain increment de.
 inline Sym3 elastic_increment(const Sym3& de, double K, double G) {
     const double ev = de.trace(), lam = K - 2.0 * G / 3.0;
-    return {lam * ev + 2 * G * de.xx, lam * ev + 2 * G * de.yy, lam * ev + 2 * G * de.zz,
-            2 * G * de.xy, 2 * G * de.xz, 2 * G * de.yz};
+    return {lam * ev + 2 * G * de.xx,
+            lam * ev + 2 * G * de.yy,
+            lam * ev + 2 * G * de.zz,
+            2 * G * de.xy,
+            2 * G * de.xz,
+            2 * G * de.yz};
 }
 
 inline Sym3 axpy(const Sym3& a, double t, const Sym3& b) {  // a + t b
@@ -87,7 +91,8 @@ inline Sym3 correct(Sym3 s, const Fit& f) {
     const double radius = std::max(0.0, -f.alpha * s.trace() + f.k), q = std::sqrt(j2(s));
     if (q > radius) {
         const double p = mean_stress(s), r = radius / q;
-        s = {p + r * (s.xx - p), p + r * (s.yy - p), p + r * (s.zz - p), r * s.xy, r * s.xz, r * s.yz};
+        s = {p + r * (s.xx - p), p + r * (s.yy - p), p + r * (s.zz - p),
+             r * s.xy,           r * s.xz,           r * s.yz};
     }
     return s;
 }

@@ -36,7 +36,9 @@ dp::Params material(double phi, double c, dp::FitKind kind, double psi = 0) {
     return {kK, kG, f.alpha, f.k, std::sin(psi)};
 }
 
-Sym3 iso(double p) { return {p, p, p, 0, 0, 0}; }
+Sym3 iso(double p) {
+    return {p, p, p, 0, 0, 0};
+}
 
 // Axial compression in y at constant lateral stress sigma_xx = -sigma3, driven by axial strain
 // increments; the lateral strain increment x is found by secant iteration each step.
@@ -79,7 +81,8 @@ TEST_CASE("drucker_prager: the three fits at phi = 30 deg, and zero strength at 
     CHECK(ec.alpha == doctest::Approx(2 / (7 * kSqrt3)).epsilon(1e-12));
     CHECK(ec.k == doctest::Approx(6 * c / 7).epsilon(1e-12));
 
-    for (auto kind : {dp::FitKind::plane_strain, dp::FitKind::compression_cone, dp::FitKind::extension_cone}) {
+    for (auto kind :
+         {dp::FitKind::plane_strain, dp::FitKind::compression_cone, dp::FitKind::extension_cone}) {
         const dp::Fit z = dp::fit(0, 0, kind);
         CHECK(z.alpha == 0);
         CHECK(z.k == 0);
@@ -92,10 +95,12 @@ TEST_CASE("drucker_prager: the three fits at phi = 30 deg, and zero strength at 
     }
     // f = sqrt(J2) + alpha I1 - k at a known state: sxx = -100 kPa, tau = 30 kPa
     const Sym3 st{-100e3, -100e3, -100e3, 30e3, 0, 0};
-    CHECK(dp::yield(st, ps) == doctest::Approx(30e3 - 300e3 / std::sqrt(39.0) - 30e3 / std::sqrt(13.0)));
+    CHECK(dp::yield(st, ps) ==
+          doctest::Approx(30e3 - 300e3 / std::sqrt(39.0) - 30e3 / std::sqrt(13.0)));
 }
 
-TEST_CASE("drucker_prager: simple shear from p0 = 100 kPa reaches tau = 3 alpha p0 + k = 48.04 kPa") {
+TEST_CASE(
+    "drucker_prager: simple shear from p0 = 100 kPa reaches tau = 3 alpha p0 + k = 48.04 kPa") {
     const dp::Params m = material(30 * kDeg, 0, dp::FitKind::plane_strain);
     const double p0 = 100e3, tau_f = 3 * p0 / std::sqrt(39.0);  // 48.038 kPa
     CHECK(tau_f == doctest::Approx(48.04e3).epsilon(1e-4));     // VERIFICATION A.6, rounded
@@ -121,7 +126,8 @@ TEST_CASE("drucker_prager: simple shear from p0 = 100 kPa reaches tau = 3 alpha 
     CHECK(st.xx == doctest::Approx(-p0).epsilon(kTol));
 }
 
-TEST_CASE("drucker_prager: shear with compression, psi = 10 deg, follows the rate form (K in dlambda)") {
+TEST_CASE(
+    "drucker_prager: shear with compression, psi = 10 deg, follows the rate form (K in dlambda)") {
     // The limit tests above end on the cone whatever dlambda is (scaling back puts them there),
     // so this path checks the flow rule itself. Increment: d gamma = 1e-4 with a volumetric
     // strain d eps_v = -0.2 d gamma. The normal deviator stays zero, so s is pure xy and every
@@ -155,7 +161,9 @@ TEST_CASE("drucker_prager: shear with compression, psi = 10 deg, follows the rat
     CHECK(eps_p == doctest::Approx(lam_rate * (gamma - gy)).epsilon(kTol));
 }
 
-TEST_CASE("drucker_prager: triaxial compression at sigma3 = 100 kPa, q_f = (3 alpha sigma3 + k)/(1/sqrt3 - alpha)") {
+TEST_CASE(
+    "drucker_prager: triaxial compression at sigma3 = 100 kPa, q_f = (3 alpha sigma3 + k)/(1/sqrt3 "
+    "- alpha)") {
     // q = sigma_lateral - sigma_axial (= sigma1 - sigma3 in compression); sqrt(J2) = q/sqrt(3).
     const double s3 = 100e3, phi = 30 * kDeg;
     struct Case {
@@ -167,7 +175,8 @@ TEST_CASE("drucker_prager: triaxial compression at sigma3 = 100 kPa, q_f = (3 al
         {dp::FitKind::plane_strain, 0, 3 * s3 / (std::sqrt(13.0) - 1), 115.1e3},
         {dp::FitKind::extension_cone, 0, 120e3, 120.0e3},  // (2/7)/(5/7) * 3 sigma3
         {dp::FitKind::compression_cone, 10e3, 200e3 + 10e3 * 2 * kSqrt3, 234.6e3},
-        {dp::FitKind::plane_strain, 10e3, (3 * s3 + 3 * kSqrt3 * 10e3) / (std::sqrt(13.0) - 1), 135.1e3},
+        {dp::FitKind::plane_strain, 10e3, (3 * s3 + 3 * kSqrt3 * 10e3) / (std::sqrt(13.0) - 1),
+         135.1e3},
     };
     for (const Case& cs : cases) {
         CAPTURE(static_cast<int>(cs.kind));
@@ -183,7 +192,9 @@ TEST_CASE("drucker_prager: triaxial compression at sigma3 = 100 kPa, q_f = (3 al
     }
 }
 
-TEST_CASE("drucker_prager: biaxial plane strain, psi = 0: q_f = 6 alpha sigma3 / (1 - 3 alpha) = 184.9 kPa") {
+TEST_CASE(
+    "drucker_prager: biaxial plane strain, psi = 0: q_f = 6 alpha sigma3 / (1 - 3 alpha) = 184.9 "
+    "kPa") {
     // Here q = sigma1 - sigma3, the in-plane principal stress difference (not sqrt(3 J2)).
     // At steady plastic flow eps_zz = 0 and psi = 0 give s_zz = 0, so sigma_zz = (s1 + s3)/2,
     // sqrt(J2) = q/2 and I1 = -3 (sigma3 + q/2): f = 0 gives q = 6 alpha sigma3/(1 - 3 alpha).
@@ -220,10 +231,12 @@ TEST_CASE("drucker_prager: unloading from a yielded state is elastic") {
     const dp::Params m = material(30 * kDeg, 0, dp::FitKind::plane_strain);
     Sym3 s = iso(-100e3);
     double dep = 0;
-    for (int n = 0; n < 300; ++n) s = dp::update(s, {0, 0, 0, 0.5e-4, 0, 0}, m, &dep);  // gamma = 3 %
+    for (int n = 0; n < 300; ++n)
+        s = dp::update(s, {0, 0, 0, 0.5e-4, 0, 0}, m, &dep);  // gamma = 3 %
     REQUIRE(dp::yield(s, {m.alpha, m.k}) == doctest::Approx(0).epsilon(1e-9 * 100e3));
     // reverse shear, and isotropic compression, from the yielded state
-    const Sym3 incs[] = {{0, 0, 0, -0.5e-4, 0, 0}, {-1e-4, -1e-4, -1e-4, 0, 0, 0}, {-2e-4, 1e-4, 0, -1e-4, 0, 0}};
+    const Sym3 incs[] = {
+        {0, 0, 0, -0.5e-4, 0, 0}, {-1e-4, -1e-4, -1e-4, 0, 0, 0}, {-2e-4, 1e-4, 0, -1e-4, 0, 0}};
     for (const Sym3& de : incs) {
         const Sym3 out = dp::update(s, de, m, &dep);
         const double lam = kK - 2 * kG / 3, ev = de.trace();
@@ -251,7 +264,8 @@ TEST_CASE("drucker_prager: through the loader, eps_p is registered and grows bey
     CHECK(model->elastic().bulk == doctest::Approx(E / (3 * (1 - 2 * nu))));
 
     ParticleStore ps;
-    const FieldId fs = ps.add_field(field::stress, kStressComponents), fl = ps.add_field(field::velgrad, kDim * kDim),
+    const FieldId fs = ps.add_field(field::stress, kStressComponents),
+                  fl = ps.add_field(field::velgrad, kDim * kDim),
                   fr = ps.add_field(field::rho, 1, 2000);
     model->bind(ps);
     const FieldId fe = ps.find(field::eps_p);
@@ -290,5 +304,6 @@ TEST_CASE("drucker_prager: through the loader, eps_p is registered and grows bey
     } catch (const InputError& e) {
         msg = e.what();
     }
-    CHECK(msg.find("dilatancy_angle (35 deg) must not exceed friction_angle (30 deg)") != std::string::npos);
+    CHECK(msg.find("dilatancy_angle (35 deg) must not exceed friction_angle (30 deg)") !=
+          std::string::npos);
 }

@@ -12,7 +12,7 @@ namespace {
 using namespace seisph;
 
 class LinearElastic final : public ConstitutiveModel {
-public:
+  public:
     explicit LinearElastic(const ParamValues& p) {
         const double E = p.real("young_modulus"), nu = p.real("poisson_ratio");
         lambda_ = E * nu / ((1 + nu) * (1 - 2 * nu));
@@ -41,7 +41,7 @@ public:
         }
     }
 
-private:
+  private:
     double lambda_ = 0, mu_ = 0;
 };
 
@@ -49,10 +49,13 @@ private:
 
 SEISPH_PLUGIN(registry) {
     registry.add_constitutive(
-        "linear_elastic", "isotropic linear elasticity (hypo-elastic rate form with Jaumann rotation)",
+        "linear_elastic",
+        "isotropic linear elasticity (hypo-elastic rate form with Jaumann rotation)",
         {
-            real_param("young_modulus", "Pa", std::nullopt, "Young's modulus E").range(0, INFINITY, true),
-            real_param("poisson_ratio", "-", std::nullopt, "Poisson's ratio nu").range(0.0, 0.5, false, true),
+            real_param("young_modulus", "Pa", std::nullopt, "Young's modulus E")
+                .range(0, INFINITY, true),
+            real_param("poisson_ratio", "-", std::nullopt, "Poisson's ratio nu")
+                .range(0.0, 0.5, false, true),
         },
         [](const ParamValues& p) { return std::make_unique<LinearElastic>(p); });
 }

@@ -19,7 +19,8 @@ TEST_CASE("linear_elastic: uniaxial strain and simple shear match Hooke's law") 
     CHECK(model->elastic().p_wave_modulus() == doctest::Approx(lam + 2 * G));
 
     ParticleStore ps;
-    const FieldId fs = ps.add_field(field::stress, kStressComponents), fl = ps.add_field(field::velgrad, kDim * kDim),
+    const FieldId fs = ps.add_field(field::stress, kStressComponents),
+                  fl = ps.add_field(field::velgrad, kDim * kDim),
                   fr = ps.add_field(field::rho, 1, 2000);
     ps.append(Kind::soil, 0, 0);
     ps.append(Kind::soil, 0, 0);
@@ -38,7 +39,8 @@ TEST_CASE("linear_elastic: uniaxial strain and simple shear match Hooke's law") 
     const double eps = -0.5e-3;
     CHECK(ps.data(fs, 1)[0] == doctest::Approx((lam + 2 * G) * eps));
     CHECK(ps.data(fs, 0)[0] == doctest::Approx(lam * eps));
-    CHECK(ps.data(fs, 2)[0] == doctest::Approx(lam * eps));  // plane strain: sigma_zz = nu (sxx + syy)
+    CHECK(ps.data(fs, 2)[0] ==
+          doctest::Approx(lam * eps));  // plane strain: sigma_zz = nu (sxx + syy)
     CHECK(ps.data(fs, 2)[0] == doctest::Approx(nu * (ps.data(fs, 0)[0] + ps.data(fs, 1)[0])));
     CHECK(ps.data(fs, 3)[1] == doctest::Approx(G * 1e-3));  // tau = G gamma, gamma = 2e-3 * 0.5
     CHECK(ps.data(fs, 0)[1] == doctest::Approx(0.0));

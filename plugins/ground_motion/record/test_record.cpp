@@ -252,7 +252,8 @@ TEST_CASE(
     CHECK(end.acc[1] == 0.0);
 }
 
-TEST_CASE("record through the loader: a csv drives the vertical axis, and bad parameters are refused") {
+TEST_CASE(
+    "record through the loader: a csv drives the vertical axis, and bad parameters are refused") {
     Registry r;
     test::use_build_plugins(r);
     const auto dir = test::temp_dir("record");
@@ -325,8 +326,7 @@ Synthetic synthetic_record() {
     r.noisy.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
         const double t = double(k) * dt;
-        r.noisy[k] =
-            r.clean[k] + 0.02 * pga + 0.05 * pga * std::sin(2 * M_PI * 0.02 * t) + walk[k];
+        r.noisy[k] = r.clean[k] + 0.02 * pga + 0.05 * pga * std::sin(2 * M_PI * 0.02 * t) + walk[k];
     }
     return r;
 }
@@ -385,8 +385,9 @@ double tail_slope(const Sampled& s) {
 }
 }  // namespace
 
-TEST_CASE("baseline correction of a synthetic record: offset and long-period noise removed, the "
-          "base ends at rest") {
+TEST_CASE(
+    "baseline correction of a synthetic record: offset and long-period noise removed, the "
+    "base ends at rest") {
     const Synthetic rec = synthetic_record();
     const auto file = write_csv_record(test::temp_dir("baseline"), rec.noisy, rec.dt);
     // The truth, for scale: the clean signal integrated as the engine does.
@@ -406,9 +407,9 @@ TEST_CASE("baseline correction of a synthetic record: offset and long-period noi
 
     // Uncorrected, the same record leaves the base moving at the end: the correction matters.
     const Sampled raw = through_loader(file, "none", rec.n, rec.dt);
-    MESSAGE("none: PGV " << raw.pgv() << " m/s, v_end " << raw.v.back() << " m/s = "
-                         << std::abs(raw.v.back()) / raw.pgv() << " PGV, PGD " << raw.pgd()
-                         << " m, u_end " << raw.u.back() << " m");
+    MESSAGE("none: PGV " << raw.pgv() << " m/s, v_end " << raw.v.back()
+                         << " m/s = " << std::abs(raw.v.back()) / raw.pgv() << " PGV, PGD "
+                         << raw.pgd() << " m, u_end " << raw.u.back() << " m");
     CHECK(std::abs(raw.v.back()) > 0.01 * raw.pgv());
 }
 
@@ -421,8 +422,7 @@ TEST_CASE("baseline correction of a synthetic record: the corrected displacement
     const auto file = write_csv_record(test::temp_dir("baseline-drift"), rec.noisy, rec.dt);
     const Sampled s = through_loader(file, "full", rec.n, rec.dt);
     const double slope = tail_slope(s);
-    MESSAGE("full: least-squares slope of u over 16 .. 20 s " << slope << " m/s = "
-                                                              << std::abs(slope) / s.pgd()
-                                                              << " PGD/s");
+    MESSAGE("full: least-squares slope of u over 16 .. 20 s "
+            << slope << " m/s = " << std::abs(slope) / s.pgd() << " PGD/s");
     CHECK(std::abs(slope) <= 0.01 * s.pgd());
 }

@@ -53,7 +53,8 @@ TEST_CASE(
         pgv = std::max(pgv, std::abs(m->at(t).vel[0]));
         pgd = std::max(pgd, std::abs(m->at(t).disp[0]));
     }
-    const BaseMotion end = m->at(30.01 - 1e-9);  // the last step: grid of 3001 samples and a closing zero
+    const BaseMotion end =
+        m->at(30.01 - 1e-9);  // the last step: grid of 3001 samples and a closing zero
     MESSAGE("seed 7: PGV " << pgv << " m/s, PGD " << pgd << " m, v_end " << end.vel[0] << ", u_end "
                            << end.disp[0]);
     CHECK(std::abs(end.vel[0]) < 1e-3 * pgv);

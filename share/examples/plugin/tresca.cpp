@@ -15,7 +15,7 @@ namespace {
 using namespace seisph;
 
 class Tresca final : public ConstitutiveModel {
-public:
+  public:
     explicit Tresca(const ParamValues& p) : su_(p.real("undrained_strength")) {
         const double E = p.real("young_modulus"), nu = p.real("poisson_ratio");
         G_ = E / (2 * (1 + nu));
@@ -36,19 +36,21 @@ public:
             s.xx += lam * ev + 2 * G_ * d.xx * b.dt;
             s.yy += lam * ev + 2 * G_ * d.yy * b.dt;
             s.zz += lam * ev + 2 * G_ * d.zz * b.dt;
-            s.xy += 2 * G_ * d.xy * b.dt, s.xz += 2 * G_ * d.xz * b.dt, s.yz += 2 * G_ * d.yz * b.dt;
+            s.xy += 2 * G_ * d.xy * b.dt, s.xz += 2 * G_ * d.xz * b.dt,
+                s.yz += 2 * G_ * d.yz * b.dt;
             const double q = std::sqrt(j2(s));
             if (q > su_) {
                 const double p = mean_stress(s), f = su_ / q;
                 const Sym3 dev = deviator(s);
                 ep[i] += (q - su_) / G_;
-                s = {p + f * dev.xx, p + f * dev.yy, p + f * dev.zz, f * dev.xy, f * dev.xz, f * dev.yz};
+                s = {p + f * dev.xx, p + f * dev.yy, p + f * dev.zz,
+                     f * dev.xy,     f * dev.xz,     f * dev.yz};
             }
             store_stress(b, i, s);
         }
     }
 
-private:
+  private:
     double su_, G_ = 0, K_ = 0;
     FieldId eps_p_ = -1;
 };
@@ -57,11 +59,16 @@ private:
 
 SEISPH_PLUGIN(registry) {
     registry.add_constitutive(
-        "tresca", "undrained clay: elastic-perfectly plastic, sqrt(J2) <= s_u (example plugin, built out of tree)",
+        "tresca",
+        "undrained clay: elastic-perfectly plastic, sqrt(J2) <= s_u (example plugin, built out of "
+        "tree)",
         {
-            real_param("young_modulus", "Pa", std::nullopt, "Young's modulus E").range(0, INFINITY, true),
-            real_param("poisson_ratio", "-", 0.49, "Poisson's ratio nu (undrained: close to 0.5)").range(0, 0.5, false, true),
-            real_param("undrained_strength", "Pa", std::nullopt, "undrained shear strength s_u").range(0, INFINITY, true),
+            real_param("young_modulus", "Pa", std::nullopt, "Young's modulus E")
+                .range(0, INFINITY, true),
+            real_param("poisson_ratio", "-", 0.49, "Poisson's ratio nu (undrained: close to 0.5)")
+                .range(0, 0.5, false, true),
+            real_param("undrained_strength", "Pa", std::nullopt, "undrained shear strength s_u")
+                .range(0, INFINITY, true),
         },
         [](const ParamValues& p) { return std::make_unique<Tresca>(p); });
 }
