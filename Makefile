@@ -4,6 +4,7 @@
 #   make bench  throughput benchmark (seisph bench --quick)
 #   make test-sanitize  the fast tests under AddressSanitizer + UBSan (build-asan, gcc)
 #   make fuzz   libFuzzer targets for every reader of user files (build-fuzz, clang)
+#   make format / make format-check   clang-format the C++ sources in place / list what differs
 BUILD ?= build
 JOBS ?= $(shell nproc)
 PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program-options-dev \
@@ -12,7 +13,7 @@ PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program
 # The fuzz target only: clang with libFuzzer (in libclang-rt-14-dev) and its OpenMP runtime.
 FUZZ_PACKAGES = clang clang-14 libclang-rt-14-dev libomp-14-dev
 
-.PHONY: deps fuzz-deps configure build test demo bench test-sanitize fuzz clean
+.PHONY: deps fuzz-deps format-deps configure build test demo bench test-sanitize fuzz format format-check clean
 
 deps:
 	@missing=""; for p in $(PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -24,6 +25,18 @@ deps:
 
 fuzz-deps:
 	@$(MAKE) --no-print-directory deps PACKAGES="$(FUZZ_PACKAGES)"
+
+format-deps:
+	@$(MAKE) --no-print-directory deps PACKAGES="clang-format"
+
+# .clang-format at the top; every tracked C++ file (git ls-files), nothing generated.
+FORMAT_FILES = $(shell git ls-files '*.cpp' '*.hpp' '*.h')
+
+format: format-deps
+	clang-format -i $(FORMAT_FILES)
+
+format-check: format-deps
+	clang-format --dry-run -Werror $(FORMAT_FILES)
 
 configure: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
