@@ -1,6 +1,7 @@
 #include "seisph/post.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -1313,11 +1314,9 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
        << " >= " << fmt(r.strain_threshold) << ", " << r.by_strain.x.size()
        << " columns) and by displacement (|u| > " << fmt(c.post.slip_threshold) << " m, "
        << r.by_displacement.x.size()
-       << " columns), in the initial configuration, over the largest connected region of each: per "
-          "lattice "
-          "column the particle of largest strain (the crest of the shear band), and the bottom of "
-          "the lowest moved "
-          "particle (slip_surface.csv, slip_surfaces.png).\n\n";
+       << " columns), in the initial configuration, over the largest connected region of each: "
+          "per lattice column the particle of largest strain (the crest of the shear band), and "
+          "the bottom of the lowest moved particle (slip_surface.csv, slip_surfaces.png).\n\n";
     os << "| overlap | value |\n|---|---|\n";
     os << "| common columns | " << fmt(metric(s, "common_columns"), "%.0f") << " |\n";
     os << "| mean vertical distance (m) | " << fmt(metric(s, "mean_vertical_distance_m")) << " |\n";
@@ -1344,9 +1343,13 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
     os << "| Culmann critical height (m) | " << fmt(le.culmann_height) << " |\n";
     os << "\n## SPH against limit equilibrium\n\n";
     const double umax = metric(m, "max_displacement_m");
+    // A shaken run's displacement is the motion's doing as much as gravity's: say so, so that
+    // "stands" and a large displacement do not read as a contradiction.
+    const bool shaken = m.find("pga_input_m_s2") != nullptr;
     os << "Bishop says the slope " << (le.critical.fs > 1 ? "stands" : "fails")
-       << " under gravity (FS " << fmt(le.critical.fs) << "); SPH's largest displacement is "
-       << fmt(umax) << " m (" << fmt(100 * umax / le.height, "%.3g")
+       << " under gravity alone (FS " << fmt(le.critical.fs) << "); SPH's largest displacement"
+       << (shaken ? ", with the ground motion," : "") << " is " << fmt(umax) << " m ("
+       << fmt(100 * umax / le.height, "%.3g")
        << " % of H). The SPH slip surface by displacement lies on average "
        << fmt(metric(s, "bishop_mean_vertical_distance_m"))
        << " m from the critical circle; IoU of the two "
@@ -1362,10 +1365,20 @@ std::string report_md(const Case& c, const PostResult& r, const std::string& sta
        << fmt(metric(nm, "sph_sliding_mass_mean_displacement_m")) << " |\n";
     os << "| k_y, PGA/g of the input | " << fmt(le.k_y) << ", " << fmt(metric(nm, "pga_input_g"))
        << " |\n";
+    std::string note = r.newmark_note;
+    if (!note.empty())
+        note[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(note[0])));
     os << "\n"
-       << r.newmark_note
+       << note
        << ". The Newmark block is rigid and slides on one surface with k_y from the "
-          "critical circle; SPH's mass deforms, so the two agree at best in order of magnitude.\n";
+          "critical circle, driven by the base motion without the slope's amplification; SPH's "
+          "mass deforms and is shaken by the amplified motion, so the two agree at best in order "
+          "of magnitude.";
+    const double sph_max = metric(nm, "sph_sliding_mass_max_displacement_m");
+    if (const double nmd = nd ? nd->number() : NAN; nmd > 0 && sph_max > 0)
+        os << " Here SPH's largest displacement is " << fmt(sph_max / nmd, "%.3g")
+           << " times Newmark's.";
+    os << "\n";
     return os.str();
 }
 
