@@ -24,7 +24,10 @@ namespace dp = seisph::drucker_prager;
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kTol = 1e-6;  // relative, return mapping (VERIFICATION A.6)
+// Relative, return mapping (VERIFICATION A.6). doctest's Approx compares against
+// epsilon * (scale + max |value|) with scale 1 by default, which is relative for stresses (Pa)
+// but absolute for plastic strains of order 1e-2: those checks set scale(0).
+constexpr double kTol = 1e-6;
 const double kSqrt3 = std::sqrt(3.0);
 
 // E = 10 MPa, nu = 0.3: the yield strains here are ~1 %, far above the 1e-5 increments.
@@ -116,7 +119,7 @@ TEST_CASE(
         REQUIRE(s.zz == doctest::Approx(-p0).epsilon(kTol));
     }
     // eps_p is the plastic engineering shear strain: gamma - tau_f/G
-    CHECK(eps_p == doctest::Approx(gamma - tau_f / kG).epsilon(kTol));
+    CHECK(eps_p == doctest::Approx(gamma - tau_f / kG).epsilon(kTol).scale(0));
 
     // phi = 0 (alpha = 0, Tresca-like), c = 10 kPa: tau_f = k = c with the plane-strain fit
     const dp::Params t = material(0, 10e3, dp::FitKind::plane_strain);
@@ -158,7 +161,7 @@ TEST_CASE(
         REQUIRE(s.xx - s.yy == doctest::Approx(0).epsilon(kTol * p));
     }
     REQUIRE(gamma > 2 * gy);  // well into plastic flow
-    CHECK(eps_p == doctest::Approx(lam_rate * (gamma - gy)).epsilon(kTol));
+    CHECK(eps_p == doctest::Approx(lam_rate * (gamma - gy)).epsilon(kTol).scale(0));
 }
 
 TEST_CASE(
@@ -193,22 +196,45 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "drucker_prager: biaxial plane strain, psi = 0: q_f = 6 alpha sigma3 / (1 - 3 alpha) = 184.9 "
-    "kPa") {
+    "drucker_prager: biaxial plane strain, psi = 0, each fit: q_f = 2 (k + 3 alpha sigma3) / (1 - "
+    "3 "
+    "alpha)") {
     // Here q = sigma1 - sigma3, the in-plane principal stress difference (not sqrt(3 J2)).
     // At steady plastic flow eps_zz = 0 and psi = 0 give s_zz = 0, so sigma_zz = (s1 + s3)/2,
-    // sqrt(J2) = q/2 and I1 = -3 (sigma3 + q/2): f = 0 gives q = 6 alpha sigma3/(1 - 3 alpha).
-    // With alpha = 1/sqrt(39): 600 kPa/(sqrt(39) - 3) = 184.90 kPa (MC: 200 kPa).
-    const double s3 = 100e3, q_f = 6 * s3 / (std::sqrt(39.0) - 3);
-    CHECK(q_f == doctest::Approx(184.9e3).epsilon(5e-4));
-    const dp::Params m = material(30 * kDeg, 0, dp::FitKind::plane_strain);
-    // The limit is approached asymptotically: sigma_zz relaxes towards (s1 + s3)/2 by a factor
-    // of about 3.6 per 2 % of axial strain (here E = 10 MPa), independent of the increment
-    // size, so the test drives to 30 % to be inside 1e-6.
-    const Sym3 s = drive_axial(m, s3, false, 0.3, 10000);
-    CHECK(s.xx == doctest::Approx(-s3).epsilon(kTol));
-    CHECK(s.xx - s.yy == doctest::Approx(q_f).epsilon(kTol));
-    CHECK(s.zz == doctest::Approx(0.5 * (s.xx + s.yy)).epsilon(kTol));
+    // sqrt(J2) = q/2 and I1 = -3 (sigma3 + q/2): f = 0 gives q = 2 (k + 3 alpha sigma3)/(1 - 3
+    // alpha), for any alpha. At phi = 30 deg, c = 0, sigma3 = 100 kPa, written out:
+    //   plane strain      6 sigma3 / (sqrt(39) - 3)     = 184.90 kPa (MC: 200 kPa)
+    //   compression cone  12 sigma3 / (5 sqrt(3) - 6)   = 451.0 kPa
+    //   extension cone    12 sigma3 / (7 sqrt(3) - 6)   = 195.9 kPa
+    // and with c = 10 kPa on the plane-strain fit (k = 3c/sqrt(13)) 2 (k + 3 sigma3/sqrt(39)) /
+    // (1 - 3/sqrt(39)) = 217.0 kPa.
+    const double s3 = 100e3, c = 10e3;
+    struct Case {
+        dp::FitKind kind;
+        double c, closed, doc;  // closed form, its value rounded
+    };
+    const double s39 = std::sqrt(39.0);
+    const Case cases[] = {
+        {dp::FitKind::plane_strain, 0, 6 * s3 / (s39 - 3), 184.9e3},
+        {dp::FitKind::compression_cone, 0, 12 * s3 / (5 * kSqrt3 - 6), 451.0e3},
+        {dp::FitKind::extension_cone, 0, 12 * s3 / (7 * kSqrt3 - 6), 195.9e3},
+        {dp::FitKind::plane_strain, c, 2 * (3 * c / std::sqrt(13.0) + 3 * s3 / s39) / (1 - 3 / s39),
+         217.0e3},
+    };
+    for (const Case& cs : cases) {
+        CAPTURE(static_cast<int>(cs.kind));
+        CAPTURE(cs.c);
+        CHECK(cs.closed == doctest::Approx(cs.doc).epsilon(5e-4));
+        const dp::Params m = material(30 * kDeg, cs.c, cs.kind);
+        // The limit is approached asymptotically: sigma_zz relaxes towards (s1 + s3)/2 by a
+        // factor of about 3.6 per 2 % of axial strain (here E = 10 MPa, plane-strain fit; more
+        // slowly for the compression cone, still 5e-4 short of q_f at 30 %), independent of
+        // the increment size, so the test drives to 60 % to be inside 1e-6 for every fit.
+        const Sym3 s = drive_axial(m, s3, false, 0.6, 20000);
+        CHECK(s.xx == doctest::Approx(-s3).epsilon(kTol));
+        CHECK(s.xx - s.yy == doctest::Approx(cs.closed).epsilon(kTol));
+        CHECK(s.zz == doctest::Approx(0.5 * (s.xx + s.yy)).epsilon(kTol));
+    }
 }
 
 TEST_CASE("drucker_prager: a trial stress beyond the apex returns to I1 = k/alpha, s = 0") {
@@ -289,12 +315,12 @@ TEST_CASE("drucker_prager: through the loader, eps_p is registered and grows bey
     const double tau_f = 300e3 / std::sqrt(39.0);
     model->update(b);
     CHECK(ps.data(fs, 3)[0] == doctest::Approx(tau_f).epsilon(kTol));
-    CHECK(ps.data(fe)[0] == doctest::Approx(1e-2 - tau_f / G).epsilon(kTol));
+    CHECK(ps.data(fe)[0] == doctest::Approx(1e-2 - tau_f / G).epsilon(kTol).scale(0));
     CHECK(ps.data(fs, 3)[1] == doctest::Approx(G * 5e-5).epsilon(kTol));
     CHECK(ps.data(fe)[1] == 0);
     model->update(b);  // a second step is fully plastic
     CHECK(ps.data(fs, 3)[0] == doctest::Approx(tau_f).epsilon(kTol));
-    CHECK(ps.data(fe)[0] == doctest::Approx(2e-2 - tau_f / G).epsilon(kTol));
+    CHECK(ps.data(fe)[0] == doctest::Approx(2e-2 - tau_f / G).epsilon(kTol).scale(0));
 
     // dilatancy above friction is refused, as bad input (PluginError is an InputError)
     p.set("dilatancy_angle", 35 * kDeg);
