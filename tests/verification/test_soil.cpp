@@ -1,6 +1,7 @@
 // Drucker-Prager soil through the engine (issue 3): limit equilibrium agreement of
 // gravity-only slopes, no jump at the geostatic-to-dynamic switch, swapping models by name,
 // and stability under position jitter and long quiet runs.
+#include <algorithm>
 #include <cmath>
 
 #include "run_case.hpp"
@@ -30,6 +31,20 @@ TEST_CASE("a 2 m, 40 degree slope with Bishop FS 1.45 stands under gravity and d
     MESSAGE("stand: max displacement " << umax << " m, final max velocity " << vmax << " m/s");
     CHECK(umax < 0.01 * 2.0);
     CHECK(vmax < 1e-4);
+    // No drift: over the undamped stage (t = 3 ... 10 s) neither monitor (crest, mid-face)
+    // moves by more than 0.1 % of H = 2 mm.
+    REQUIRE(r.monitors.size() == 2);
+    for (const MonitorSeries& m : r.monitors) {
+        REQUIRE(m.t.size() > 10);
+        std::size_t k3 = 0;
+        while (k3 + 1 < m.t.size() && m.t[k3] < 3.0) ++k3;
+        const std::size_t k = m.t.size() - 1;
+        REQUIRE(m.t[k] > 9.9);
+        const double drift = std::hypot(m.ux[k] - m.ux[k3], m.uy[k] - m.uy[k3]);
+        MESSAGE(m.name << ": moved " << drift << " m from t = " << m.t[k3] << " s to " << m.t[k]
+                       << " s");
+        CHECK(drift < 1e-3 * 2.0);
+    }
 }
 
 TEST_CASE("the same slope with Bishop FS 0.79 fails under gravity") {
@@ -52,14 +67,31 @@ TEST_CASE(
 }
 
 TEST_CASE("a settled Drucker-Prager deposit stays quiet: kinetic energy bounded and not growing") {
-    // Long quiet run: 8 s after the geostatic stage. Bound: kinetic energy below 1e-9 of the
-    // deposit's potential energy m g H / 2 (4 m x 2 m x 1472 kg/m^3: 1.16e5 J/m).
-    const auto r = test::run_case("configs/verification/dp_switch.toml",
-                                  {{"stages[1].duration", "8.0"}}, "dp-quiet");
-    const double ke = metric(r.summary, "kinetic_energy_J_per_m");
-    const double pe = 4.0 * 2.0 * 1472.0 * 9.81 * 1.0;
-    MESSAGE("kinetic energy after 8 s: " << ke << " J/m (bound " << 1e-9 * pe << ")");
-    CHECK(ke < 1e-9 * pe);
+    // Long quiet run: 8 s after the geostatic stage (4 m x 2 m, 1472 kg/m^3: M = 11776 kg/m).
+    // Bound: the kinetic energy of the whole deposit moving at 1 micrometre/s, M (1e-6)^2 / 2
+    // = 5.9e-9 J/m, at every step of the last 4 s; and it does not grow: its largest value in
+    // the last 4 s is no more than in the first 4 s of the quiet stage.
+    Registry reg;
+    test::use_build_plugins(reg);
+    const Case c = load_case(test::source_dir() / "configs/verification/dp_switch.toml",
+                             {{"stages[1].duration", "8.0"}}, reg);
+    Engine e(c, reg);
+    RunWriter w(test::temp_dir("dp-quiet"), false, true);
+    double t0 = NAN, early = 0, late = 0;
+    RunControl control;
+    control.after_step = [&](const Engine& en) {
+        if (en.stage() != 1) return;
+        if (std::isnan(t0)) t0 = en.time();
+        double& peak = en.time() - t0 < 4.0 ? early : late;
+        peak = std::max(peak, en.kinetic_energy());
+    };
+    e.run(w, control);
+    const double bound = 0.5 * 4.0 * 2.0 * 1472.0 * 1e-12;
+    MESSAGE("largest kinetic energy in the first / last 4 s: " << early << " / " << late
+                                                               << " J/m (bound " << bound << ")");
+    CHECK(late > 0);  // the run really sampled the quiet stage
+    CHECK(late < bound);
+    CHECK(late <= early);
 }
 
 TEST_CASE("the same case runs with linear_elastic or drucker_prager by changing only model") {
