@@ -29,3 +29,73 @@ TEST_CASE("geostatic column initialised with K0 stays in the K0 state within 2 %
                          {{"initial.stress", "\"k0\""}, {"stages[0].duration", "0.5"}},
                          "geostatic-k0"));
 }
+
+namespace {
+// The K0 column after a few steps with the stress regularisation every step (or off): the
+// soil's stress (xx, yy) and initial height per particle id.
+struct StressState {
+    std::vector<double> y0, sxx, syy;
+};
+StressState k0_column_after_filter(const char* regularisation) {
+    Registry reg;
+    test::use_build_plugins(reg);
+    const Case c = load_case(
+        test::source_dir() / "configs/verification/geostatic.toml",
+        {{"initial.stress", "\"k0\""},
+         {"stages[0].duration", "0.00035"},  // 4 steps
+         {"stabilisation.stress_regularisation", std::string("\"") + regularisation + "\""},
+         {"stabilisation.regularisation_every", "1"},
+         {"verification.kind", "\"none\""}},
+        reg);
+    Engine e(c, reg);
+    RunWriter w(test::temp_dir(std::string("regularise-") + regularisation), false, true);
+    e.run(w);
+    const ParticleStore& ps = e.particles();
+    const FieldId f0 = ps.require(field::pos0), fs = ps.require(field::stress);
+    StressState out;
+    out.y0.assign(ps.size(), NAN), out.sxx.assign(ps.size(), NAN), out.syy.assign(ps.size(), NAN);
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.kind[i] != Kind::soil) continue;
+        const std::uint32_t id = ps.id[i];
+        REQUIRE(id < ps.size());
+        out.y0[id] = ps.data(f0, 1)[i], out.sxx[id] = ps.data(fs, 0)[i];
+        out.syy[id] = ps.data(fs, 1)[i];
+    }
+    return out;
+}
+}  // namespace
+
+// What the stress filter does (stabilisation.stress_regularisation): MLS (first order)
+// reproduces a linear stress field exactly, also where the support is cut off by the free
+// surface; Shepard (zeroth order) reproduces it only where the support is full and pulls the
+// top row towards its neighbours below (about half a spacing of stress, rho g dx / 2). The K0
+// column is linear in y, so after 4 steps filtered every step the MLS stress must equal the
+// unfiltered one in the interior and in the top row, and Shepard's must not in the top row.
+// Measured, in units of rho g dx (2452 Pa): interior (1-9 m) 7e-6 for both; top row MLS 3.9e-3,
+// Shepard 0.76 (syy).
+TEST_CASE(
+    "stress regularisation: MLS keeps a linear stress field up to the free surface, "
+    "Shepard biases the top row") {
+    const StressState off = k0_column_after_filter("off"), mls = k0_column_after_filter("mls"),
+                      shepard = k0_column_after_filter("shepard");
+    const double dx = 0.125, H = 10.0, unit = 2000.0 * 9.81 * dx;
+    double interior = 0, top_mls = 0, top_shepard = 0;
+    for (std::size_t id = 0; id < off.y0.size(); ++id) {
+        if (std::isnan(off.y0[id])) continue;
+        const double y = off.y0[id];
+        auto change = [&](const StressState& s) {
+            return std::max(std::abs(s.sxx[id] - off.sxx[id]), std::abs(s.syy[id] - off.syy[id])) /
+                   unit;
+        };
+        if (y > 1.0 && y < H - 1.0) interior = std::max({interior, change(mls), change(shepard)});
+        if (y > H - dx) {
+            top_mls = std::max(top_mls, change(mls));
+            top_shepard = std::max(top_shepard, std::abs(shepard.syy[id] - off.syy[id]) / unit);
+        }
+    }
+    MESSAGE("largest change against no filter (rho g dx): interior "
+            << interior << ", top row MLS " << top_mls << ", Shepard " << top_shepard);
+    CHECK(interior < 1e-3);
+    CHECK(top_mls < 1e-2);
+    CHECK(top_shepard > 0.3);
+}
