@@ -1685,9 +1685,11 @@ std::string Engine::plan() const {
                ? std::string(case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS") +
                      " every " + std::to_string(case_.stabilisation.regularisation_every) + " steps"
                : std::string("off"));
-    os << "; XSPH "
-       << (f_xsph_ >= 0 ? "epsilon " + std::to_string(case_.stabilisation.xsph)
-                        : std::string("off"));
+    os << "; XSPH ";
+    if (f_xsph_ >= 0)
+        os << "epsilon " << case_.stabilisation.xsph;
+    else
+        os << "off";
     os << "; eq. 11 boundary velocity " << (f_beta_ >= 0 ? "on" : "off (no fixity particles)")
        << "\n";
     if (case_.initial.stress == "k0")

@@ -214,6 +214,38 @@ TEST_CASE("check prints the resolved case and the step plan without running") {
     CHECK(r.output.find("artificial stress off") != std::string::npos);
 }
 
+TEST_CASE("check shows the stabilisation that is on: automatic, and as the case sets it") {
+    // The demo's soil is cohesive Drucker-Prager: the model asks for the artificial stress, with
+    // Gray et al.'s epsilon 0.3 and n = W(0)/W(dx) = 2.55 for the cubic spline at h = 1.2 dx
+    // (VERIFICATION.md D); it does not ask for the stress filter.
+    const std::string demo = (test::source_dir() / "configs/demo/slope_shaken.toml").string();
+    const Result a = seisph_cli("check " + demo);
+    CHECK(a.code == 0);
+    CHECK(a.output.find("stabilisation: artificial stress on (epsilon 0.3, n 2.55") !=
+          std::string::npos);
+    CHECK(a.output.find("stress regularisation off; XSPH off") != std::string::npos);
+    // Each switched explicitly.
+    const Result b =
+        seisph_cli("check " + demo +
+                   " --set stabilisation.artificial_stress=\"off\" --set "
+                   "stabilisation.stress_regularisation=\"shepard\" --set "
+                   "stabilisation.regularisation_every=10 --set stabilisation.xsph=0.5");
+    CHECK(b.code == 0);
+    CHECK(b.output.find("stabilisation: artificial stress off; stress regularisation Shepard "
+                        "every 10 steps; XSPH epsilon 0.5;") != std::string::npos);
+    // A cohesionless soil (Bui's rods) carries no tension: no artificial stress unless asked.
+    const Result c = seisph_cli(
+        "check " + (test::source_dir() / "configs/validation/bui2008_collapse.toml").string());
+    CHECK(c.output.find("stabilisation: artificial stress off") != std::string::npos);
+    const Result d = seisph_cli(
+        "check " + (test::source_dir() / "configs/validation/bui2008_collapse.toml").string() +
+        " --set stabilisation.artificial_stress=\"on\" --set "
+        "stabilisation.artificial_stress_epsilon=0.5 --set "
+        "stabilisation.stress_regularisation=\"mls\"");
+    CHECK(d.output.find("artificial stress on (epsilon 0.5, n 2.55") != std::string::npos);
+    CHECK(d.output.find("stress regularisation MLS every 40 steps") != std::string::npos);
+}
+
 TEST_CASE("a numerical blow-up exits 3, reports where, and writes no NaN") {
     // A block thrown upwards at 500 m/s into the box: the velocity blows up within a step.
     const fs::path out = test::temp_dir("blowup") / "run";
