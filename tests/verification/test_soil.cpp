@@ -106,23 +106,49 @@ TEST_CASE("the same case runs with linear_elastic or drucker_prager by changing 
     }
 }
 
-// Run-out is the front of the coherent deposit (columns of >= 2 particles): measured by the
-// farthest particle instead, it moved by 6-7 % under jitter, because the front thins into a
-// trail of single particles.
-TEST_CASE("random jitter of 1 % dx: no blow-up, the same collapse run-out within 5 %") {
+// A single run's run-out is a chaotic statistic at this resolution: the deposit's front thins
+// into a trail of particles, and whether a dx-wide column at the tip still holds two of them
+// (runout_m) turns on perturbations of any size. Measured at dx = 5 mm, 0.6 s: runout_m is
+// 0.3874 m unjittered and 0.3674 / 0.4024 / 0.4174 m (-5.2 / +3.9 / +7.7 %) with jitter
+// +-1 % dx, seeds 1 / 2 / 3; a change of the return map at 1e-13 relative (the closed-form
+// elastic fraction replacing bisection) moved the +-0.5 % dx jittered run from 0.3874 to
+// 0.4224 m (+9 %). The farthest particle is worse (6-7 %). The deposit's front where it thins
+// below 10 / 20 mm (front_at_thickness_m, 2 cm bins; 2 and 4 dx) is what the mass does:
+// unjittered 0.382 / 0.310 m, jittered within -4.5 % / -2.2 %. So the test asks of each
+// jittered run that it ends ok and that both thickness fronts agree within 5 %, and of
+// runout_m that the mean over the three seeds agrees within 5 % (measured +2.1 %).
+TEST_CASE(
+    "random jitter of +-1 % dx: no blow-up, the same collapse run-out within 5 % (deposit fronts "
+    "per run, runout_m over three seeds)") {
     const std::vector<Override> coarse = {{"discretisation.spacing", "0.005"},
                                           {"stages[0].duration", "0.6"}};
-    auto jittered = coarse;
-    jittered.push_back({"discretisation.jitter", "0.01"});
-    const double a = metric(
-        test::run_case("configs/validation/bui2008_collapse.toml", coarse, "collapse").summary,
-        "runout_m");
-    const double b = metric(
-        test::run_case("configs/validation/bui2008_collapse.toml", jittered, "collapse-jitter")
-            .summary,
-        "runout_m");
-    MESSAGE("run-out " << a << " m, with 1 % jitter " << b << " m");
-    CHECK(std::abs(b - a) / a < 0.05);
+    const Json base =
+        test::run_case("configs/validation/bui2008_collapse.toml", coarse, "collapse").summary;
+    const double r0 = metric(base, "runout_m");
+    const double f10 = front(base, "0.01"), f20 = front(base, "0.02");
+    MESSAGE("unjittered: runout_m " << r0 << " m, fronts at 10 / 20 mm " << f10 << " / " << f20
+                                    << " m");
+    double mean = 0;
+    for (int seed = 1; seed <= 3; ++seed) {
+        auto jittered = coarse;
+        jittered.push_back({"discretisation.jitter", "0.02"});  // offsets up to +-1 % dx
+        jittered.push_back({"discretisation.jitter_seed", std::to_string(seed)});
+        const Json s = test::run_case("configs/validation/bui2008_collapse.toml", jittered,
+                                      "collapse-jitter-" + std::to_string(seed))
+                           .summary;
+        const Json* status = s.find("status");
+        REQUIRE(status != nullptr);
+        REQUIRE(status->string() != nullptr);
+        CHECK(*status->string() == "ok");
+        const double r = metric(s, "runout_m");
+        mean += r / 3;
+        MESSAGE("seed " << seed << ": runout_m " << r << " m, fronts at 10 / 20 mm "
+                        << front(s, "0.01") << " / " << front(s, "0.02") << " m");
+        CHECK(std::abs(front(s, "0.01") - f10) / f10 < 0.05);
+        CHECK(std::abs(front(s, "0.02") - f20) / f20 < 0.05);
+    }
+    MESSAGE("runout_m over the three seeds " << mean << " m against " << r0 << " m");
+    CHECK(std::abs(mean - r0) / r0 < 0.05);
 }
 
 // KNOWN FAILURE (may_fail: reported, does not fail the suite; issue 3 stays open): the Bui et al.

@@ -97,6 +97,43 @@ inline Sym3 correct(Sym3 s, const Fit& f) {
     return s;
 }
 
+/// Fraction r in [0, 1] of the stress increment ds that is elastic: the first r with
+/// f(s + r ds) = 0, for f(s + ds) >= 0. Along the segment sqrt(J2) is the norm of a + r b
+/// (a, b the deviators of s, ds), so with R(r) = k - alpha I1(s + r ds) = R0 - r R1 the
+/// crossing solves J2(r) = R(r)^2 with R(r) >= 0, a quadratic:
+///   (C/2 - R1^2) r^2 + (B + 2 R0 R1) r + (A/2 - R0^2) = 0,  A = a:a, B = a:b, C = b:b.
+/// f is convex along the segment and negative at r = 0, so there is one crossing in (0, 1];
+/// the root the squaring adds has R < 0 and is skipped. A state already on the cone (f(s)
+/// within rounding of 0, as the scaling back leaves it) gives r = 0. Bisection is the
+/// fallback if the closed form does not land on the cone.
+inline double elastic_fraction(const Sym3& s, const Sym3& ds, const Fit& cone) {
+    const double f0 = yield(s, cone);
+    const double scale = std::abs(s.trace()) + std::sqrt(j2(s)) + cone.k + 1e-300;
+    if (f0 >= -1e-13 * scale) return 0.0;
+    const Sym3 a = deviator(s), b = deviator(ds);
+    const double A = ddot(a, a), B = ddot(a, b), C = ddot(b, b);
+    const double R0 = cone.k - cone.alpha * s.trace(), R1 = cone.alpha * ds.trace();
+    const double qa = 0.5 * C - R1 * R1, qb = B + 2 * R0 * R1, qc = 0.5 * A - R0 * R0;
+    double best = 2.0;  // no root yet
+    auto consider = [&](double r) {
+        if (std::isfinite(r) && r >= 0 && r <= 1 + 1e-12 && R0 - r * R1 >= -1e-12 * scale)
+            best = std::min(best, std::min(r, 1.0));
+    };
+    const double disc = qb * qb - 4 * qa * qc;
+    if (disc >= 0) {
+        const double q = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));
+        if (q != 0) consider(qc / q);
+        if (qa != 0) consider(q / qa);
+    }
+    if (best <= 1 && std::abs(yield(axpy(s, best, ds), cone)) <= 1e-10 * scale) return best;
+    double lo = 0, hi = 1;
+    for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (yield(axpy(s, mid, ds), cone) < 0 ? lo : hi) = mid;
+    }
+    return hi;
+}
+
 /// Advance the stress s by the strain increment d_eps = D dt (the engine has rotated s).
 ///
 /// Bui 2008's rate form (VERIFICATION A.6; the paper's eqs. 6-9), over the increment:
@@ -120,17 +157,7 @@ inline Sym3 update(const Sym3& s, const Sym3& d_eps, const Params& p, double* d_
     *d_eps_p = 0;
     if (yield(trial, cone) < 0) return correct(trial, cone);
 
-    // Fraction r of the increment that is elastic: f(s + r dsigma) = 0. f is convex along the
-    // segment (sqrt(J2) is a norm of s), f(trial) >= 0, so bisection finds the one crossing.
-    double r = 0;
-    if (yield(s, cone) < 0) {
-        double lo = 0, hi = 1;
-        for (int it = 0; it < 60 && hi - lo > 1e-15; ++it) {
-            const double mid = 0.5 * (lo + hi);
-            (yield(axpy(s, mid, de_sigma), cone) < 0 ? lo : hi) = mid;
-        }
-        r = hi;
-    }
+    const double r = elastic_fraction(s, de_sigma, cone);
     const Sym3 on = axpy(s, r, de_sigma);  // on the cone
     const Sym3 rest = {(1 - r) * d_eps.xx, (1 - r) * d_eps.yy, (1 - r) * d_eps.zz,
                        (1 - r) * d_eps.xy, (1 - r) * d_eps.xz, (1 - r) * d_eps.yz};

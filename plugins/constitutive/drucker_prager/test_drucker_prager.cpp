@@ -333,3 +333,49 @@ TEST_CASE("drucker_prager: through the loader, eps_p is registered and grows bey
     CHECK(msg.find("dilatancy_angle (35 deg) must not exceed friction_angle (30 deg)") !=
           std::string::npos);
 }
+
+TEST_CASE("drucker_prager: the elastic fraction of a step that crosses the cone, closed form") {
+    // Against bisection on f written out here: states inside the cone, increments that end
+    // outside it, for each fit, with and without cohesion, in 3D stress space.
+    std::uint64_t seed = 12345;
+    auto uniform = [&seed](double lo, double hi) {  // xorshift64*, deterministic
+        seed ^= seed >> 12, seed ^= seed << 25, seed ^= seed >> 27;
+        const double u = static_cast<double>((seed * 2685821657736338717ULL) >> 11) * 0x1.0p-53;
+        return lo + (hi - lo) * u;
+    };
+    int tried = 0, crossed = 0, on_cone = 0;
+    for (dp::FitKind kind :
+         {dp::FitKind::plane_strain, dp::FitKind::compression_cone, dp::FitKind::extension_cone})
+        for (double c : {0.0, 20e3}) {
+            const dp::Fit cone = dp::fit(30 * kDeg, c, kind);
+            for (int n = 0; n < 2000; ++n) {
+                const double p = uniform(1e3, 300e3);
+                const Sym3 s = {-p + uniform(-0.5, 0.5) * p, -p + uniform(-0.5, 0.5) * p,
+                                -p + uniform(-0.5, 0.5) * p, uniform(-0.3, 0.3) * p,
+                                uniform(-0.3, 0.3) * p,      uniform(-0.3, 0.3) * p};
+                const double m = uniform(0.01, 2.0) * p;
+                const Sym3 ds = {uniform(-1, 1) * m, uniform(-1, 1) * m, uniform(-1, 1) * m,
+                                 uniform(-1, 1) * m, uniform(-1, 1) * m, uniform(-1, 1) * m};
+                ++tried;
+                auto f = [&](double r) {
+                    const Sym3 t = {s.xx + r * ds.xx, s.yy + r * ds.yy, s.zz + r * ds.zz,
+                                    s.xy + r * ds.xy, s.xz + r * ds.xz, s.yz + r * ds.yz};
+                    return std::sqrt(j2(t)) + cone.alpha * t.trace() - cone.k;
+                };
+                if (!(f(0) < 0 && f(1) >= 0)) continue;
+                ++crossed;
+                double lo = 0, hi = 1;
+                while (hi - lo > 1e-14) (f(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+                const double r = dp::elastic_fraction(s, ds, cone);
+                CAPTURE(n);
+                REQUIRE(r == doctest::Approx(hi).epsilon(1e-9).scale(0));
+            }
+            // A state the scaling back has put on the cone (sqrt(J2) = 180 kPa, above every
+            // cone here at I1 = -300 kPa): no elastic part.
+            const Sym3 s = dp::correct({0, -200e3, -100e3, 150e3, 0, 0}, cone);
+            on_cone += dp::elastic_fraction(s, {-1e3, 1e3, 0, 1e3, 0, 0}, cone) == 0.0;
+        }
+    MESSAGE(crossed << " of " << tried << " random steps cross the cone");
+    CHECK(crossed > 1000);
+    CHECK(on_cone == 6);
+}
