@@ -19,7 +19,7 @@ int cmd_bench(const std::vector<std::string>& args) {
         "threads", po::value(&b.threads)->multitoken(),
         "throughput thread counts (default 1 and all)")(
         "only", po::value(&b.only)->multitoken(),
-        "parts: throughput[:linear_elastic|:drucker_prager], accuracy[:CASE], tang")(
+        "parts: throughput[:linear_elastic|:drucker_prager|:collapse], accuracy[:CASE], tang")(
         "spacings", po::value(&b.spacings)->multitoken(), "spacings (m) for the accuracy cases")(
         "sizes", po::value(&b.sizes)->multitoken(), "particle counts for the throughput runs")(
         "accuracy-threads", po::value(&b.accuracy_threads),

@@ -17,6 +17,7 @@
 #include "seisph/errors.hpp"
 #include "seisph/json.hpp"
 #include "seisph/output.hpp"
+#include "seisph/particles.hpp"
 #include "seisph/plot.hpp"
 #include "seisph/registry.hpp"
 
@@ -185,6 +186,59 @@ ThroughputResult time_column(const std::string& model, double n_target, int thre
     r.rebuilds = e.stats().neighbour_rebuilds - before.neighbour_rebuilds;
     for (int k = 0; k < PhaseTimers::count; ++k)
         r.timers.seconds[k] = e.stats().timers.seconds[k] - before.timers.seconds[k];
+    return r;
+}
+
+// The Bui et al. (2008) collapse (configs/validation/bui2008_collapse.toml) at the spacing that
+// gives n_target soil particles in its 0.2 m x 0.1 m column, Drucker-Prager with the artificial
+// stress switched on (the rods are cohesionless, so "auto" would leave it off), timed from the
+// start of the collapse: the column's K0 state lies beyond the yield surface (VERIFICATION.md
+// A.1), so every particle takes the plastic return from the first step. A window of a few
+// hundred steps at 1e5 particles is about 1 ms of the collapse: the mass has barely started to
+// move, so the neighbour lists are rarely rebuilt (`neighbour_rebuilds`); the accuracy slice's
+// Bui runs give the figure over a whole collapse at fewer particles.
+ThroughputResult time_collapse(const fs::path& configs, double n_target, int threads, bool quick,
+                               Registry& registry, double& plastic_fraction) {
+    const double dx = std::sqrt(0.2 * 0.1 / n_target);
+    const Case c = load_case(configs / "validation/bui2008_collapse.toml",
+                             {{"discretisation.spacing", fmt("%.6g", dx)},
+                              {"stabilisation.artificial_stress", "\"on\""}},
+                             registry);
+    omp_set_num_threads(threads);
+    const auto t0 = Clock::now();
+    Engine e(c, registry);
+    e.begin_stage(0);
+    for (int k = 0; k < 5; ++k) e.step();
+    ThroughputResult r;
+    r.setup_s = seconds_since(t0);
+    const RunStats before = e.stats();
+    const double t_before = e.time();
+    r.particles = static_cast<double>(e.particles().size());
+    const double budget = quick ? 3e6 : 3e7, wall_limit = quick ? 3.0 : 30.0;
+    const int max_steps = static_cast<int>(
+        std::clamp(budget / r.particles, quick ? 10.0 : 20.0, quick ? 300.0 : 1000.0));
+    const auto t1 = Clock::now();
+    const double c1 = process_cpu_s();
+    for (r.steps = 0; r.steps < max_steps && (r.steps < 5 || seconds_since(t1) < wall_limit);
+         ++r.steps)
+        e.step();
+    r.wall = seconds_since(t1);
+    r.cpu = process_cpu_s() - c1;
+    r.model = "drucker_prager", r.target = n_target, r.dx = dx, r.threads = threads;
+    r.pss = r.particles * r.steps / r.wall;
+    r.bpp = e.bytes() / e.particles().size();
+    r.art_stress = e.artificial_stress_on();
+    r.sim_time = e.time() - t_before;
+    r.rebuilds = e.stats().neighbour_rebuilds - before.neighbour_rebuilds;
+    for (int k = 0; k < PhaseTimers::count; ++k)
+        r.timers.seconds[k] = e.stats().timers.seconds[k] - before.timers.seconds[k];
+    // share of the soil that has flowed plastically (eps_p > 0)
+    const ParticleStore& ps = e.particles();
+    const double* ep = ps.data(ps.require(field::eps_p));
+    std::size_t soil = 0, plastic = 0;
+    for (std::size_t i = 0; i < ps.size(); ++i)
+        if (ps.kind[i] == Kind::soil) ++soil, plastic += ep[i] > 0;
+    plastic_fraction = soil ? static_cast<double>(plastic) / static_cast<double>(soil) : 0.0;
     return r;
 }
 
@@ -373,7 +427,8 @@ std::string spacing_text(double dx) {
 const std::vector<std::string>& bench_parts() {
     static const std::vector<std::string> parts = [] {
         std::vector<std::string> p = {"throughput", "throughput:linear_elastic",
-                                      "throughput:drucker_prager", "accuracy"};
+                                      "throughput:drucker_prager", "throughput:collapse",
+                                      "accuracy"};
         for (const auto& c : accuracy_cases()) p.push_back("accuracy:" + c.key);
         p.push_back("tang");
         return p;
@@ -410,10 +465,11 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
     const auto bench_t0 = Clock::now();
     // ---- what to run (all checks before anything runs)
     bool run_model[2] = {false, false};  // linear_elastic, drucker_prager
+    bool run_collapse = false;
     std::vector<bool> run_acc(accuracy_cases().size(), false);
     bool run_tang = opt.tang;
     if (opt.only.empty()) {
-        run_model[0] = run_model[1] = true;
+        run_model[0] = run_model[1] = run_collapse = true;
         run_acc.assign(run_acc.size(), true);
     }
     for (const auto& p : opt.only) {
@@ -422,7 +478,8 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
             for (const auto& q : bench_parts()) valid.append(valid.empty() ? "" : ", ").append(q);
             throw InputError("--only " + p + ": not a part of the benchmark; valid: " + valid);
         }
-        if (p == "throughput") run_model[0] = run_model[1] = true;
+        if (p == "throughput") run_model[0] = run_model[1] = run_collapse = true;
+        if (p == "throughput:collapse") run_collapse = true;
         if (p == "throughput:linear_elastic") run_model[0] = true;
         if (p == "throughput:drucker_prager") run_model[1] = true;
         if (p == "accuracy") run_acc.assign(run_acc.size(), true);
@@ -452,8 +509,8 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
     if (opt.accuracy_threads < 0)
         throw InputError("--accuracy-threads " + std::to_string(opt.accuracy_threads) +
                          ": must be >= 1 (0 = all cores)");
-    const bool any_case =
-        run_tang || std::find(run_acc.begin(), run_acc.end(), true) != run_acc.end();
+    const bool any_case = run_tang || run_collapse ||
+                          std::find(run_acc.begin(), run_acc.end(), true) != run_acc.end();
     const fs::path configs = any_case ? find_configs(opt.configs) : fs::path();
     const int case_threads = opt.accuracy_threads > 0 ? opt.accuracy_threads : omp_get_num_procs();
 
@@ -636,6 +693,69 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
             plot::line_png((opt.out / "scaling_threads.png").string(), speedup, ls);
             pngs.push_back("scaling_threads.png");
         }
+    }
+
+    // ---- throughput on the collapse (issue 3: Drucker-Prager with artificial stress, >= 1e5
+    // particles, 1 and all threads)
+    if (run_collapse) {
+        const std::vector<double> csizes =
+            !opt.sizes.empty() ? opt.sizes : std::vector<double>{1e5};
+        Json rows = Json::Array{};
+        for (double n_target : csizes)
+            for (int t : threads) {
+                double plastic = 0;
+                const ThroughputResult r =
+                    time_collapse(configs, n_target, t, opt.quick, registry, plastic);
+                std::map<std::string, std::string> row;
+                row["section"] = "throughput";
+                row["case"] = "bui2008_collapse";
+                row["model"] = r.model;
+                row["particles"] = fmt("%.0f", r.particles);
+                row["threads"] = std::to_string(t);
+                row["spacing_m"] = spacing_text(r.dx);
+                row["steps"] = std::to_string(r.steps);
+                row["sim_time_s"] = num(r.sim_time);
+                row["wall_s"] = fmt("%.4f", r.wall);
+                row["cpu_s"] = fmt("%.4f", r.cpu);
+                row["particle_steps_per_s"] = num(r.pss);
+                row["particle_steps_per_cpu_s"] = num(r.particles * r.steps / r.cpu);
+                row["per_core"] = num(r.pss / t);
+                row["core_ns_per_particle_step"] = num(1e9 * t / r.pss);
+                row["bytes_per_particle"] = std::to_string(r.bpp);
+                row["artificial_stress"] = r.art_stress ? "on" : "off";
+                row["status"] = "ok";
+                Json j = Json::object();
+                j["case"] = "bui2008_collapse";
+                j["model"] = r.model;
+                j["particles"] = r.particles;
+                j["threads"] = t;
+                j["spacing_m"] = r.dx;
+                j["h_over_dx"] = 1.2;
+                j["artificial_stress"] = r.art_stress;
+                j["steps"] = r.steps;
+                j["sim_time_s"] = r.sim_time;
+                j["wall_s"] = r.wall;
+                j["cpu_s"] = r.cpu;
+                j["setup_and_warm_up_s"] = r.setup_s;
+                j["particle_steps_per_s"] = r.pss;
+                j["particle_steps_per_s_per_core"] = r.pss / t;
+                j["particle_steps_per_cpu_s"] = r.particles * r.steps / r.cpu;
+                j["core_ns_per_particle_step"] = 1e9 * t / r.pss;
+                j["bytes_per_particle"] = r.bpp;
+                j["neighbour_rebuilds"] = r.rebuilds;
+                j["plastic_fraction"] = plastic;
+                put_timers(row, j, r.timers);
+                csv.rows.push_back(row);
+                rows.push_back(j);
+                std::printf(
+                    "bench: throughput collapse (drucker_prager) %8.0f particles, %d thread(s): "
+                    "%6.3f M particle-steps/s (%5.3f M per core), %zu B/particle, artificial "
+                    "stress %s, %.0f %% of the soil plastic, %zu neighbour rebuilds in %d steps\n",
+                    r.particles, t, r.pss / 1e6, r.pss / t / 1e6, r.bpp,
+                    r.art_stress ? "on" : "off", 100 * plastic, r.rebuilds, r.steps);
+                std::fflush(stdout);
+            }
+        doc["throughput_collapse"] = rows;
     }
 
     // ---- accuracy against cost

@@ -12,6 +12,7 @@
 
 #include "../test_util.hpp"
 #include "seisph/bench.hpp"
+#include "seisph/json.hpp"
 
 namespace fs = std::filesystem;
 using namespace seisph;
@@ -138,6 +139,34 @@ TEST_CASE(
     }
     CHECK(test::read_file(out / "bench.json").find("\"cost_ratio_largest_to_smallest\"") !=
           std::string::npos);
+}
+
+TEST_CASE(
+    "bench: the collapse throughput slice runs Bui's column with Drucker-Prager, artificial "
+    "stress on, plastic from the start") {
+    // The issue 3 benchmark at a tiny size: --sizes sets the soil particle count (default 1e5).
+    const fs::path out = test::temp_dir("bench-collapse");
+    const Result r = bench_cli(
+        "--quick --only throughput:collapse --sizes 2000 --threads 1 --out " + out.string());
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    const Table t = read_csv(out / "bench.csv");
+    REQUIRE(t.size() == 2);
+    CHECK(t[1][column(t, "case")] == "bui2008_collapse");
+    CHECK(t[1][column(t, "model")] == "drucker_prager");
+    CHECK(t[1][column(t, "artificial_stress")] == "on");
+    // 0.2 m x 0.1 m at dx = sqrt(0.02 / 2000) = 3.16 mm: about 2000 soil particles plus the tank
+    CHECK(std::stod(t[1][column(t, "spacing_m")]) == doctest::Approx(std::sqrt(0.02 / 2000)));
+    CHECK(std::stod(t[1][column(t, "particles")]) > 2000);
+    CHECK(std::stod(t[1][column(t, "per_core")]) > 0);
+    const Json doc = parse_json_text(test::read_file(out / "bench.json"), "bench.json");
+    const Json* rows = doc.get("throughput_collapse");
+    REQUIRE(rows != nullptr);
+    const Json* plastic = rows->find("plastic_fraction");
+    REQUIRE(plastic != nullptr);
+    // the K0 state of nu = 0.3 lies beyond the phi = 19.8 deg cone (VERIFICATION.md A.1)
+    MESSAGE("plastic fraction of the soil in the timed window: " << plastic->number());
+    CHECK(plastic->number() > 0.5);
 }
 
 TEST_CASE(

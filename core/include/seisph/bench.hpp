@@ -26,6 +26,7 @@ struct BenchOptions {
     std::filesystem::path out = "bench";
     std::vector<int> threads;  ///< throughput thread counts; empty = 1 and all
     /// Parts to run: "throughput", "throughput:linear_elastic", "throughput:drucker_prager",
+    /// "throughput:collapse" (the Bui collapse, DP + artificial stress, 1e5 particles or --sizes),
     /// "accuracy", "accuracy:<case>" (geostatic, shear_column, bui_collapse,
     /// oscillating_plate), "tang". Empty = throughput and accuracy (and tang with `tang`).
     std::vector<std::string> only;
