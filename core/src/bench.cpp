@@ -83,7 +83,9 @@ const std::vector<std::string>& csv_columns() {
                                       "status",
                                       "value",
                                       "reference",
-                                      "error"};
+                                      "error",
+                                      "tolerance",
+                                      "within_tolerance"};
         for (const char* n : PhaseTimers::names) c.push_back(std::string(n) + "_s");
         return c;
     }();
@@ -306,6 +308,8 @@ struct AccuracyCase {
     std::vector<double> quick, full;  // spacings, coarse to fine
     std::vector<Override> fixed;      // applied to every resolution
     Measure (*measure)(const CaseRun&);
+    /// The stated tolerance of the error at spacing dx (NaN where none is stated).
+    double (*tolerance)(double dx) = [](double) -> double { return NAN; };
 };
 
 // Bui et al. (2008) run-out: VERIFICATION.md B.8 gives the experimental band 0.32 m (Lube 2005)
@@ -340,7 +344,8 @@ const std::vector<AccuracyCase>& accuracy_cases() {
                  if (!std::isfinite(number_or_nan(r.verification.numbers, k))) m.value = NAN;
              m.error = m.value;
              return m;
-         }},
+         },
+         [](double) { return 0.02; }},  // VERIFICATION.md A.1: 2 % (L2 over the interior)
         {"shear_column",
          "verification/shear_column.toml",
          "|A - 1/cos(omega H/Vs)| / (1/cos(omega H/Vs)), A the surface/base velocity amplitude "
@@ -387,6 +392,11 @@ const std::vector<AccuracyCase>& accuracy_cases() {
              return Measure{number_or_nan(r.verification.numbers, "period_s"),
                             number_or_nan(r.verification.numbers, "reference_s"),
                             number_or_nan(r.verification.numbers, "relative_error")};
+         },
+         // issue 3: 5 % at H/dx = 10, 3 % at H/dx >= 20 (H = 0.02 m); none stated coarser
+         [](double dx) {
+             const double h_dx = 0.02 / dx;
+             return h_dx >= 20 - 1e-6 ? 0.03 : (h_dx >= 10 - 1e-6 ? 0.05 : NAN);
          }},
     };
     return cases;
@@ -815,6 +825,12 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
             row["value"] = num(me.value);
             row["reference"] = num(me.reference);
             row["error"] = num(me.error);
+            const double tol = ac.tolerance(dx);
+            const bool within = std::isfinite(tol) && std::abs(me.error) <= tol;
+            if (std::isfinite(tol)) {
+                row["tolerance"] = num(tol);
+                row["within_tolerance"] = within ? "yes" : "no";
+            }
             Json j = Json::object();
             j["spacing_m"] = dx;
             j["model"] = r.model;
@@ -832,6 +848,7 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
             j["value"] = jnum(me.value);
             j["reference"] = jnum(me.reference);
             j["error"] = jnum(me.error);
+            if (std::isfinite(tol)) j["tolerance"] = tol, j["within_tolerance"] = within;
             if (ac.key == "bui_collapse") {
                 j["inside_band"] = me.value >= kBuiRunoutLo && me.value <= kBuiRunoutHi;
                 // the deposit fronts at fixed thicknesses, which unlike runout_m do not move
@@ -848,9 +865,13 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
             jc["runs"].push_back(j);
             std::printf(
                 "bench: accuracy %-17s dx = %-10s %7zu particles, %7zu steps, %8.2f s: %s %s, "
-                "error %s%s\n",
+                "error %s%s%s\n",
                 ac.key.c_str(), spacing_text(dx).c_str(), r.particles, r.stats.steps, wall,
                 ac.value_text.c_str(), num(me.value).c_str(), num(me.error).c_str(),
+                std::isfinite(tol)
+                    ? (std::string(within ? " (within " : " (OUTSIDE ") + num(100 * tol) + " %)")
+                          .c_str()
+                    : "",
                 r.status == "ok" ? "" : (" (" + r.status + ")").c_str());
             std::fflush(stdout);
         }

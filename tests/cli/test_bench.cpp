@@ -107,6 +107,12 @@ TEST_CASE(
     CHECK(e1 > 0);
     CHECK(e1 < 0.05);
     CHECK(e2 < e1);
+    // the stated tolerance (VERIFICATION.md A.1: 2 %) and the verdict beside each error
+    const std::size_t tol = column(t, "tolerance"), within = column(t, "within_tolerance");
+    for (std::size_t k = 1; k < t.size(); ++k) {
+        CHECK(std::stod(t[k][tol]) == doctest::Approx(0.02));
+        CHECK(t[k][within] == (std::stod(t[k][err]) <= 0.02 ? "yes" : "no"));
+    }
     const std::string json = test::read_file(out / "bench.json");
     CHECK(json.find("\"order_fit\"") != std::string::npos);
     CHECK(json.find("\"error_measure\"") != std::string::npos);
