@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -147,65 +148,17 @@ struct ThroughputResult {
     double wall = 0, cpu = 0, pss = 0, sim_time = 0, setup_s = 0;
     std::size_t bpp = 0, rebuilds = 0;
     bool art_stress = false;
+    double plastic_fraction = NAN;  ///< share of the soil with eps_p > 0 at the end (DP only)
     PhaseTimers timers;
 };
 
-ThroughputResult time_column(const std::string& model, double n_target, int threads, bool quick,
-                             Registry& registry) {
-    // About 200 rows over the 10 m height at 10^4, 400 at 10^5, 1000 at 10^6; the width
-    // makes up the count (at least 5 columns).
-    const double dx = n_target <= 2e4 ? 0.05 : (n_target <= 2e5 ? 0.025 : 0.01);
-    const double cols = std::max(5.0, std::round(n_target * dx / 10.0));
-    const Case c = parse_case(column_case(model, dx, cols * dx), "bench_column.toml", {}, registry);
-    omp_set_num_threads(threads);
-    const auto t0 = Clock::now();
-    Engine e(c, registry);
-    e.begin_stage(0);
-    for (int k = 0; k < 5; ++k) e.step();  // warm caches and page in the lists
-    ThroughputResult r;
-    r.setup_s = seconds_since(t0);
-    const RunStats before = e.stats();
-    const double t_before = e.time();
-    r.particles = static_cast<double>(e.particles().size());
-    // A budget of particle-steps per measurement (~1-2 s at 2 M/s in --quick, ~10x more
-    // otherwise), cut short after a wall-time limit, at no fewer than 5 steps: on a busy
-    // machine an oversubscribed multi-thread run can be 10x slower than on an idle one.
-    const double budget = quick ? 3e6 : 3e7, wall_limit = quick ? 3.0 : 30.0;
-    const int max_steps = static_cast<int>(
-        std::clamp(budget / r.particles, quick ? 10.0 : 20.0, quick ? 300.0 : 1000.0));
-    const auto t1 = Clock::now();
-    const double c1 = process_cpu_s();
-    for (r.steps = 0; r.steps < max_steps && (r.steps < 5 || seconds_since(t1) < wall_limit);
-         ++r.steps)
-        e.step();
-    r.wall = seconds_since(t1);
-    r.cpu = process_cpu_s() - c1;
-    r.model = model, r.target = n_target, r.dx = dx, r.threads = threads;
-    r.pss = r.particles * r.steps / r.wall;
-    r.bpp = e.bytes() / e.particles().size();
-    r.art_stress = e.artificial_stress_on();
-    r.sim_time = e.time() - t_before;
-    r.rebuilds = e.stats().neighbour_rebuilds - before.neighbour_rebuilds;
-    for (int k = 0; k < PhaseTimers::count; ++k)
-        r.timers.seconds[k] = e.stats().timers.seconds[k] - before.timers.seconds[k];
-    return r;
-}
-
-// The Bui et al. (2008) collapse (configs/validation/bui2008_collapse.toml) at the spacing that
-// gives n_target soil particles in its 0.2 m x 0.1 m column, Drucker-Prager with the artificial
-// stress switched on (the rods are cohesionless, so "auto" would leave it off), timed from the
-// start of the collapse: the column's K0 state lies beyond the yield surface (VERIFICATION.md
-// A.1), so every particle takes the plastic return from the first step. A window of a few
-// hundred steps at 1e5 particles is about 1 ms of the collapse: the mass has barely started to
-// move, so the neighbour lists are rarely rebuilt (`neighbour_rebuilds`); the accuracy slice's
-// Bui runs give the figure over a whole collapse at fewer particles.
-ThroughputResult time_collapse(const fs::path& configs, double n_target, int threads, bool quick,
-                               Registry& registry, double& plastic_fraction) {
-    const double dx = std::sqrt(0.2 * 0.1 / n_target);
-    const Case c = load_case(configs / "validation/bui2008_collapse.toml",
-                             {{"discretisation.spacing", fmt("%.6g", dx)},
-                              {"stabilisation.artificial_stress", "\"on\""}},
-                             registry);
+// Time an engine built from c on `threads` threads: 5 warm-up steps (caches, the lists paged
+// in), then a budget of particle-steps (~1-2 s at 2 M/s in --quick, ~10x more otherwise), cut
+// short after a wall-time limit, at no fewer than 5 steps: on a busy machine an
+// oversubscribed multi-thread run can be 10x slower than on an idle one. `after` sees the
+// engine once timed (for figures of the final state).
+ThroughputResult time_engine(const Case& c, int threads, bool quick, Registry& registry,
+                             const std::function<void(const Engine&)>& after = {}) {
     omp_set_num_threads(threads);
     const auto t0 = Clock::now();
     Engine e(c, registry);
@@ -226,7 +179,7 @@ ThroughputResult time_collapse(const fs::path& configs, double n_target, int thr
         e.step();
     r.wall = seconds_since(t1);
     r.cpu = process_cpu_s() - c1;
-    r.model = "drucker_prager", r.target = n_target, r.dx = dx, r.threads = threads;
+    r.threads = threads;
     r.pss = r.particles * r.steps / r.wall;
     r.bpp = e.bytes() / e.particles().size();
     r.art_stress = e.artificial_stress_on();
@@ -234,14 +187,94 @@ ThroughputResult time_collapse(const fs::path& configs, double n_target, int thr
     r.rebuilds = e.stats().neighbour_rebuilds - before.neighbour_rebuilds;
     for (int k = 0; k < PhaseTimers::count; ++k)
         r.timers.seconds[k] = e.stats().timers.seconds[k] - before.timers.seconds[k];
-    // share of the soil that has flowed plastically (eps_p > 0)
-    const ParticleStore& ps = e.particles();
-    const double* ep = ps.data(ps.require(field::eps_p));
-    std::size_t soil = 0, plastic = 0;
-    for (std::size_t i = 0; i < ps.size(); ++i)
-        if (ps.kind[i] == Kind::soil) ++soil, plastic += ep[i] > 0;
-    plastic_fraction = soil ? static_cast<double>(plastic) / static_cast<double>(soil) : 0.0;
+    if (after) after(e);
     return r;
+}
+
+ThroughputResult time_column(const std::string& model, double n_target, int threads, bool quick,
+                             Registry& registry) {
+    // About 200 rows over the 10 m height at 10^4, 400 at 10^5, 1000 at 10^6; the width
+    // makes up the count (at least 5 columns).
+    const double dx = n_target <= 2e4 ? 0.05 : (n_target <= 2e5 ? 0.025 : 0.01);
+    const double cols = std::max(5.0, std::round(n_target * dx / 10.0));
+    const Case c = parse_case(column_case(model, dx, cols * dx), "bench_column.toml", {}, registry);
+    ThroughputResult r = time_engine(c, threads, quick, registry);
+    r.model = model, r.target = n_target, r.dx = dx;
+    return r;
+}
+
+// The Bui et al. (2008) collapse (configs/validation/bui2008_collapse.toml) at the spacing that
+// gives n_target soil particles in its 0.2 m x 0.1 m column, Drucker-Prager with the artificial
+// stress switched on (the rods are cohesionless, so "auto" would leave it off), timed from the
+// start of the collapse: the column's K0 state lies beyond the yield surface (VERIFICATION.md
+// A.1), so every particle takes the plastic return from the first step. A window of a few
+// hundred steps at 1e5 particles is about 1 ms of the collapse: the mass has barely started to
+// move, so the neighbour lists are rarely rebuilt (`neighbour_rebuilds`); the accuracy slice's
+// Bui runs give the figure over a whole collapse at fewer particles.
+ThroughputResult time_collapse(const fs::path& configs, double n_target, int threads, bool quick,
+                               Registry& registry) {
+    const double dx = std::sqrt(0.2 * 0.1 / n_target);
+    const Case c = load_case(configs / "validation/bui2008_collapse.toml",
+                             {{"discretisation.spacing", fmt("%.6g", dx)},
+                              {"stabilisation.artificial_stress", "\"on\""}},
+                             registry);
+    double plastic = 0;
+    ThroughputResult r = time_engine(c, threads, quick, registry, [&plastic](const Engine& e) {
+        // share of the soil that has flowed plastically (eps_p > 0)
+        const ParticleStore& ps = e.particles();
+        const double* ep = ps.data(ps.require(field::eps_p));
+        std::size_t soil = 0, n = 0;
+        for (std::size_t i = 0; i < ps.size(); ++i)
+            if (ps.kind[i] == Kind::soil) ++soil, n += ep[i] > 0;
+        plastic = soil ? static_cast<double>(n) / static_cast<double>(soil) : 0.0;
+    });
+    r.model = "drucker_prager", r.target = n_target, r.dx = dx, r.plastic_fraction = plastic;
+    return r;
+}
+
+// One throughput measurement as a CSV row and a bench.json object.
+void throughput_row(const ThroughputResult& r, const std::string& case_name,
+                    std::map<std::string, std::string>& row, Json& j) {
+    const int t = r.threads;
+    row["section"] = "throughput";
+    row["case"] = case_name;
+    row["model"] = r.model;
+    row["particles"] = fmt("%.0f", r.particles);
+    row["threads"] = std::to_string(t);
+    row["spacing_m"] = fmt("%.10g", r.dx);
+    row["steps"] = std::to_string(r.steps);
+    row["sim_time_s"] = num(r.sim_time);
+    row["wall_s"] = fmt("%.4f", r.wall);
+    row["cpu_s"] = fmt("%.4f", r.cpu);
+    row["particle_steps_per_s"] = num(r.pss);
+    row["particle_steps_per_cpu_s"] = num(r.particles * r.steps / r.cpu);
+    row["per_core"] = num(r.pss / t);
+    row["core_ns_per_particle_step"] = num(1e9 * t / r.pss);
+    row["bytes_per_particle"] = std::to_string(r.bpp);
+    row["artificial_stress"] = r.art_stress ? "on" : "off";
+    row["status"] = "ok";
+    j = Json::object();
+    j["case"] = case_name;
+    j["model"] = r.model;
+    j["particles"] = r.particles;
+    j["threads"] = t;
+    j["spacing_m"] = r.dx;
+    j["h_over_dx"] = 1.2;
+    j["artificial_stress"] = r.art_stress;
+    j["steps"] = r.steps;
+    j["sim_time_s"] = r.sim_time;
+    j["wall_s"] = r.wall;
+    j["cpu_s"] = r.cpu;
+    j["setup_and_warm_up_s"] = r.setup_s;
+    j["particle_steps_per_s"] = r.pss;
+    j["particle_steps_per_s_per_core"] = r.pss / t;
+    // CPU time includes OpenMP spin-waiting: a fair figure on one thread only
+    j["particle_steps_per_cpu_s"] = r.particles * r.steps / r.cpu;
+    j["core_ns_per_particle_step"] = 1e9 * t / r.pss;
+    j["bytes_per_particle"] = r.bpp;
+    j["neighbour_rebuilds"] = r.rebuilds;
+    if (std::isfinite(r.plastic_fraction)) j["plastic_fraction"] = r.plastic_fraction;
+    put_timers(row, j, r.timers);
 }
 
 // --------------------------------------------------------------------------- accuracy
@@ -563,43 +596,8 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
                         time_column(model_names[m], n_target, t, opt.quick, registry);
                     tput.push_back(r);
                     std::map<std::string, std::string> row;
-                    row["section"] = "throughput";
-                    row["case"] = "geostatic_column";
-                    row["model"] = r.model;
-                    row["particles"] = fmt("%.0f", r.particles);
-                    row["threads"] = std::to_string(t);
-                    row["spacing_m"] = spacing_text(r.dx);
-                    row["steps"] = std::to_string(r.steps);
-                    row["sim_time_s"] = num(r.sim_time);
-                    row["wall_s"] = fmt("%.4f", r.wall);
-                    row["cpu_s"] = fmt("%.4f", r.cpu);
-                    row["particle_steps_per_s"] = num(r.pss);
-                    row["particle_steps_per_cpu_s"] = num(r.particles * r.steps / r.cpu);
-                    row["per_core"] = num(r.pss / t);
-                    row["core_ns_per_particle_step"] = num(1e9 * t / r.pss);
-                    row["bytes_per_particle"] = std::to_string(r.bpp);
-                    row["artificial_stress"] = r.art_stress ? "on" : "off";
-                    row["status"] = "ok";
-                    Json j = Json::object();
-                    j["case"] = "geostatic_column";
-                    j["model"] = r.model;
-                    j["particles"] = r.particles;
-                    j["threads"] = t;
-                    j["spacing_m"] = r.dx;
-                    j["h_over_dx"] = 1.2;
-                    j["artificial_stress"] = r.art_stress;
-                    j["steps"] = r.steps;
-                    j["wall_s"] = r.wall;
-                    j["cpu_s"] = r.cpu;
-                    j["setup_and_warm_up_s"] = r.setup_s;
-                    j["particle_steps_per_s"] = r.pss;
-                    j["particle_steps_per_s_per_core"] = r.pss / t;
-                    // CPU time includes OpenMP spin-waiting: a fair figure on one thread only
-                    j["particle_steps_per_cpu_s"] = r.particles * r.steps / r.cpu;
-                    j["core_ns_per_particle_step"] = 1e9 * t / r.pss;
-                    j["bytes_per_particle"] = r.bpp;
-                    j["neighbour_rebuilds"] = r.rebuilds;
-                    put_timers(row, j, r.timers);
+                    Json j;
+                    throughput_row(r, "geostatic_column", row, j);
                     csv.rows.push_back(row);
                     rows.push_back(j);
                     std::printf(
@@ -713,48 +711,11 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
         Json rows = Json::Array{};
         for (double n_target : csizes)
             for (int t : threads) {
-                double plastic = 0;
-                const ThroughputResult r =
-                    time_collapse(configs, n_target, t, opt.quick, registry, plastic);
+                const ThroughputResult r = time_collapse(configs, n_target, t, opt.quick, registry);
+                const double plastic = r.plastic_fraction;
                 std::map<std::string, std::string> row;
-                row["section"] = "throughput";
-                row["case"] = "bui2008_collapse";
-                row["model"] = r.model;
-                row["particles"] = fmt("%.0f", r.particles);
-                row["threads"] = std::to_string(t);
-                row["spacing_m"] = spacing_text(r.dx);
-                row["steps"] = std::to_string(r.steps);
-                row["sim_time_s"] = num(r.sim_time);
-                row["wall_s"] = fmt("%.4f", r.wall);
-                row["cpu_s"] = fmt("%.4f", r.cpu);
-                row["particle_steps_per_s"] = num(r.pss);
-                row["particle_steps_per_cpu_s"] = num(r.particles * r.steps / r.cpu);
-                row["per_core"] = num(r.pss / t);
-                row["core_ns_per_particle_step"] = num(1e9 * t / r.pss);
-                row["bytes_per_particle"] = std::to_string(r.bpp);
-                row["artificial_stress"] = r.art_stress ? "on" : "off";
-                row["status"] = "ok";
-                Json j = Json::object();
-                j["case"] = "bui2008_collapse";
-                j["model"] = r.model;
-                j["particles"] = r.particles;
-                j["threads"] = t;
-                j["spacing_m"] = r.dx;
-                j["h_over_dx"] = 1.2;
-                j["artificial_stress"] = r.art_stress;
-                j["steps"] = r.steps;
-                j["sim_time_s"] = r.sim_time;
-                j["wall_s"] = r.wall;
-                j["cpu_s"] = r.cpu;
-                j["setup_and_warm_up_s"] = r.setup_s;
-                j["particle_steps_per_s"] = r.pss;
-                j["particle_steps_per_s_per_core"] = r.pss / t;
-                j["particle_steps_per_cpu_s"] = r.particles * r.steps / r.cpu;
-                j["core_ns_per_particle_step"] = 1e9 * t / r.pss;
-                j["bytes_per_particle"] = r.bpp;
-                j["neighbour_rebuilds"] = r.rebuilds;
-                j["plastic_fraction"] = plastic;
-                put_timers(row, j, r.timers);
+                Json j;
+                throughput_row(r, "bui2008_collapse", row, j);
                 csv.rows.push_back(row);
                 rows.push_back(j);
                 std::printf(
