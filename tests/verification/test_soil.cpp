@@ -331,18 +331,28 @@ TEST_CASE("oscillating plate without artificial stress shows the tensile instabi
     // is the instability, not the operator: at V_f = 1e-4 (stresses 100 times smaller, so the
     // instability grows 10 times slower) the plate without artificial stress runs at the
     // operator's 0.2711 s (test_plate_spectrum.cpp). The half-periods scatter by about 0.5 %;
-    // the threshold is 8 %.
+    // the threshold is 8 %. The control runs here too: without artificial stress at V_f = 1e-4
+    // (amplitude 0.005703 m/s) the crossing must stay within 3 % of the shipped plate's, so
+    // the lengthening needs the amplitude, as an instability does, and is not a stiffness the
+    // artificial stress adds.
     const std::vector<Override> short_run = {{"stages[0].duration", "0.25"}};
     auto off = short_run;
     off.push_back({"stabilisation.artificial_stress", "\"off\""});
+    auto off_small = off;
+    off_small.push_back({"initial.cantilever_mode.amplitude", "0.005703"});
     const double with = zero_crossing(
         test::run_case("configs/verification/oscillating_plate.toml", short_run, "plate"), 2);
     const double without = zero_crossing(
         test::run_case("configs/verification/oscillating_plate.toml", off, "plate-off"), 2);
+    const double small = zero_crossing(
+        test::run_case("configs/verification/oscillating_plate.toml", off_small, "plate-off-small"),
+        2);
     MESSAGE("second zero crossing of the tip velocity with artificial stress "
-            << with << " s, without " << without << " s (theory 0.1906 s)");
+            << with << " s, without " << without << " s, without at V_f = 1e-4 " << small
+            << " s (theory 0.1906 s)");
     CHECK(std::isfinite(with));
     CHECK((!std::isfinite(without) || without > 1.08 * with));
+    CHECK(std::abs(small - with) < 0.03 * with);
 }
 
 // At H/dx = 10, over 0.4 s: 0.2640 s, +3.9 % (over 0.6 s: 0.2634 s, +3.70 %; Timoshenko +2.7 %),
