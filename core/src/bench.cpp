@@ -16,6 +16,7 @@
 #include "seisph/case.hpp"
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/geometry.hpp"
 #include "seisph/json.hpp"
 #include "seisph/output.hpp"
 #include "seisph/particles.hpp"
@@ -152,6 +153,11 @@ struct ThroughputResult {
     PhaseTimers timers;
 };
 
+// A spacing as cases and the CSV write it (ten significant digits).
+std::string spacing_text(double dx) {
+    return fmt("%.10g", dx);
+}
+
 // Time an engine built from c on `threads` threads: 5 warm-up steps (caches, the lists paged
 // in), then a budget of particle-steps (~1-2 s at 2 M/s in --quick, ~10x more otherwise), cut
 // short after a wall-time limit, at no fewer than 5 steps: on a busy machine an
@@ -204,18 +210,22 @@ ThroughputResult time_column(const std::string& model, double n_target, int thre
 }
 
 // The Bui et al. (2008) collapse (configs/validation/bui2008_collapse.toml) at the spacing that
-// gives n_target soil particles in its 0.2 m x 0.1 m column, Drucker-Prager with the artificial
-// stress switched on (the rods are cohesionless, so "auto" would leave it off), timed from the
-// start of the collapse: the column's K0 state lies beyond the yield surface (VERIFICATION.md
-// A.1), so every particle takes the plastic return from the first step. A window of a few
-// hundred steps at 1e5 particles is about 1 ms of the collapse: the mass has barely started to
-// move, so the neighbour lists are rarely rebuilt (`neighbour_rebuilds`); the accuracy slice's
-// Bui runs give the figure over a whole collapse at fewer particles.
+// gives n_target soil particles in its column (0.2 m x 0.1 m, read from the case), Drucker-Prager
+// with the artificial stress switched on (the rods are cohesionless, so "auto" would leave it off),
+// timed from the start of the collapse: the column's K0 state lies beyond the yield surface
+// (VERIFICATION.md A.1), so every particle takes the plastic return from the first step. A window
+// of a few hundred steps at 1e5 particles is about 1 ms of the collapse: the mass has barely
+// started to move, so the neighbour lists are rarely rebuilt (`neighbour_rebuilds`); the accuracy
+// slice's Bui runs give the figure over a whole collapse at fewer particles.
 ThroughputResult time_collapse(const fs::path& configs, double n_target, int threads, bool quick,
                                Registry& registry) {
-    const double dx = std::sqrt(0.2 * 0.1 / n_target);
-    const Case c = load_case(configs / "validation/bui2008_collapse.toml",
-                             {{"discretisation.spacing", fmt("%.6g", dx)},
+    const fs::path config = configs / "validation/bui2008_collapse.toml";
+    double area = 0;
+    for (const BodyCase& b : load_case(config, {}, registry).bodies)
+        area += std::abs(polygon_area(b.polygon));
+    const double dx = std::sqrt(area / n_target);
+    const Case c = load_case(config,
+                             {{"discretisation.spacing", spacing_text(dx)},
                               {"stabilisation.artificial_stress", "\"on\""}},
                              registry);
     double plastic = 0;
@@ -241,7 +251,7 @@ void throughput_row(const ThroughputResult& r, const std::string& case_name,
     row["model"] = r.model;
     row["particles"] = fmt("%.0f", r.particles);
     row["threads"] = std::to_string(t);
-    row["spacing_m"] = fmt("%.10g", r.dx);
+    row["spacing_m"] = spacing_text(r.dx);
     row["steps"] = std::to_string(r.steps);
     row["sim_time_s"] = num(r.sim_time);
     row["wall_s"] = fmt("%.4f", r.wall);
@@ -459,10 +469,6 @@ fs::path find_configs(const fs::path& given) {
     std::string msg = "bench: cannot find the shipped configs directory (tried";
     for (const auto& d : tries) msg.append(" ").append(d.string());
     throw InputError(msg + "); pass --configs DIR (the repository's configs/)");
-}
-
-std::string spacing_text(double dx) {
-    return fmt("%.10g", dx);
 }
 
 }  // namespace
@@ -712,7 +718,6 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
         for (double n_target : csizes)
             for (int t : threads) {
                 const ThroughputResult r = time_collapse(configs, n_target, t, opt.quick, registry);
-                const double plastic = r.plastic_fraction;
                 std::map<std::string, std::string> row;
                 Json j;
                 throughput_row(r, "bui2008_collapse", row, j);
@@ -723,7 +728,7 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
                     "%6.3f M particle-steps/s (%5.3f M per core), %zu B/particle, artificial "
                     "stress %s, %.0f %% of the soil plastic, %zu neighbour rebuilds in %d steps\n",
                     r.particles, t, r.pss / 1e6, r.pss / t / 1e6, r.bpp,
-                    r.art_stress ? "on" : "off", 100 * plastic, r.rebuilds, r.steps);
+                    r.art_stress ? "on" : "off", 100 * r.plastic_fraction, r.rebuilds, r.steps);
                 std::fflush(stdout);
             }
         doc["throughput_collapse"] = rows;

@@ -107,8 +107,9 @@ inline Sym3 correct(Sym3 s, const Fit& f) {
 /// within rounding of 0, as the scaling back leaves it) gives r = 0. Bisection is the
 /// fallback if the closed form does not land on the cone.
 inline double elastic_fraction(const Sym3& s, const Sym3& ds, const Fit& cone) {
-    const double f0 = yield(s, cone);
-    const double scale = std::abs(s.trace()) + std::sqrt(j2(s)) + cone.k + 1e-300;
+    const double q0 = std::sqrt(j2(s));
+    const double f0 = q0 + cone.alpha * s.trace() - cone.k;  // yield(s, cone)
+    const double scale = std::abs(s.trace()) + q0 + cone.k + 1e-300;
     if (f0 >= -1e-13 * scale) return 0.0;
     const Sym3 a = deviator(s), b = deviator(ds);
     const double A = ddot(a, a), B = ddot(a, b), C = ddot(b, b);
