@@ -158,3 +158,65 @@ TEST_CASE(
     for (double x : r.monitors[0].vy) vy_top = std::max(vy_top, std::abs(x));
     CHECK(vy_top > 0.8 * vy_base);
 }
+
+namespace {
+// Means over the soil of configs/verification/level_deposit_plastic.toml (20 m wide, 7 m deep)
+// after the shaking: within 2 dx of either free-field side, and in the centre (8-12 m), both
+// between 2 m and 5 m above the base (away from the fixity layers and the surface).
+struct LevelBands {
+    double eps_side = 0, eps_centre = 0;  // accumulated plastic shear strain
+    double k_side = 0, k_centre = 0;      // sigma_xx / sigma_v
+};
+LevelBands level_deposit_bands(const std::string& column, const std::string& tag) {
+    Registry reg;
+    test::use_build_plugins(reg);
+    const Case c = load_case(test::source_dir() / "configs/verification/level_deposit_plastic.toml",
+                             {{"boundaries.sides.column", "\"" + column + "\""}}, reg);
+    Engine e(c, reg);
+    RunWriter w(test::temp_dir(tag), false, true);
+    e.run(w);
+    const ParticleStore& ps = e.particles();
+    const double* x0 = ps.data(ps.require(field::pos0), 0);
+    const double* y0 = ps.data(ps.require(field::pos0), 1);
+    const double* sxx = ps.data(ps.require(field::stress), 0);
+    const double* ep = ps.data(ps.require(field::eps_p));
+    const double dx = 0.25, width = 20.0, depth = 7.0, rho_g = 1472.0 * 9.80665;
+    LevelBands b;
+    int n_side = 0, n_centre = 0;
+    for (std::size_t i = 0; i < ps.owned(); ++i) {
+        if (ps.kind[i] != Kind::soil || y0[i] < 2.0 || y0[i] > 5.0) continue;
+        const double k = -sxx[i] / (rho_g * (depth - y0[i]));
+        if (x0[i] < 2 * dx || x0[i] > width - 2 * dx) {
+            b.eps_side += ep[i], b.k_side += k, ++n_side;
+        } else if (x0[i] > 8.0 && x0[i] < 12.0) {
+            b.eps_centre += ep[i], b.k_centre += k, ++n_centre;
+        }
+    }
+    REQUIRE(n_side > 0);
+    REQUIRE(n_centre > 0);
+    b.eps_side /= n_side, b.k_side /= n_side, b.eps_centre /= n_centre, b.k_centre /= n_centre;
+    MESSAGE(column << " columns: plastic strain beside the sides " << b.eps_side
+                   << ", in the centre " << b.eps_centre << "; sigma_xx / sigma_v " << b.k_side
+                   << " beside the sides, " << b.k_centre << " in the centre");
+    return b;
+}
+}  // namespace
+
+TEST_CASE(
+    "a level plastic deposit between free-field sides yields beside them as in its centre "
+    "(Drucker-Prager columns); columns held at K0 sigma_v grow a shear band along the sides") {
+    // A level deposit is its own free field, so the soil beside the sides must behave as the
+    // soil in the centre. The shaking raises the centre's sigma_xx from K0 sigma_v (0.33) to
+    // about 0.8 sigma_v (config header); the Drucker-Prager columns follow it, and the
+    // soil beside the sides yields no more than the centre's (tolerance: 0.05 in plastic strain,
+    // 0.1 in sigma_xx / sigma_v). The elastic columns with |tau| capped keep sigma_xx at
+    // K0 sigma_v: the soil squeezes into the sides and the band beside them carries several
+    // times the centre's plastic strain (the mechanism that blew up the dx = 0.05 m slope).
+    const LevelBands dp = level_deposit_bands("drucker_prager", "level-plastic-dp");
+    CHECK(std::abs(dp.eps_side - dp.eps_centre) < 0.05);
+    CHECK(std::abs(dp.k_side - dp.k_centre) < 0.1);
+    CHECK(dp.k_centre > 0.5);  // the rise above K0 = 0.33 that the columns must follow
+    const LevelBands mc = level_deposit_bands("mohr_coulomb_shear", "level-plastic-mc");
+    CHECK(mc.eps_side > 3 * mc.eps_centre);
+    CHECK(mc.k_centre - mc.k_side > 0.1);
+}

@@ -9,13 +9,28 @@
 // the stress that exerts t. The free-field stress is the K0 geostatic state plus the column's
 // dynamic stress; the column is a staggered finite-difference shear/compression beam on the
 // soil's own elastic moduli, advanced with the engine's step.
+//
+// The column's plasticity: by default (column = "drucker_prager") every cell carries the full
+// stress state, geostatic plus dynamic, and advances it with the soil's Drucker-Prager cone
+// (Bui et al. 2008, fitted in plane strain to the soil's c and phi; the return mapping of the
+// drucker_prager plugin) under the 1D column's kinematics (eps_xx = eps_zz = 0). The side
+// particles then carry the column's own horizontal stress. Under cyclic plastic shearing that
+// stress does not stay at K0 sigma_v: in the shaken Table 3 slopes the level crest's soil goes
+// from sigma_xx = 0.33 sigma_v to 0.55-0.64 sigma_v. A column held at K0 sigma_v (the
+// "mohr_coulomb_shear" column: elastic, only |tau| capped at c + sigma_v tan phi, as before
+// 2026-12-18) then pushes less than the soil beside it, the soil creeps out into the side
+// under every cycle, and a shear band forms along the side face that thins with dx (plastic
+// strain 0.3 / 1.0 / > 2 at dx = 0.2 / 0.1 / 0.05 m in the 40 deg case) until the finest
+// level blew up. This is how FLAC's free field works too: the column is the same material.
 #include <cmath>
 #include <sstream>
 
+#include "../../constitutive/drucker_prager/drucker_prager.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/geometry.hpp"
 #include "seisph/plugin.hpp"
 #include "seisph/registry.hpp"
+#include "seisph/tensor.hpp"
 #include "seisph/wall.hpp"
 
 namespace {
@@ -28,7 +43,12 @@ struct Column {
     double y_base = 0, dy = 0, height = 0;
     double rho = 0, G = 0, M = 0, lambda = 0, k0 = 0;
     std::vector<double> vx, vy, tau, syy;
-    std::vector<double> tau_max;       ///< Mohr-Coulomb shear strength per cell (empty = elastic)
+    std::vector<double> tau_max;  ///< Mohr-Coulomb shear strength per cell (empty = elastic)
+    // The Drucker-Prager column (dp = true): the full stress of each cell, and its geostatic
+    // part; tau and syy above are then the dynamic parts s.xy and s.yy - geo.yy.
+    bool dp = false;
+    drucker_prager::Params cone{};
+    std::vector<Sym3> s, geo;
     std::vector<double> tau_v, syy_v;  ///< Rayleigh viscous stresses per cell (damped stages)
 
     void init(double yb, double h, double dy_target) {
@@ -47,11 +67,38 @@ struct Column {
             vy[j] += dt * (up_s - syy[j - 1]) / mass;
         }
         vx[0] = base_vel[0], vy[0] = base_vel[1];
+        stresses(dt);
+    }
+    // The cells' stresses from the new velocities: elastic with |tau| capped, or the
+    // Drucker-Prager update of the full state under eps_xx = eps_zz = 0, with the Jaumann
+    // rotation of the column's spin W_xy = dvx/dy / 2 (as the soil's).
+    void stresses(double dt) {
+        const std::size_t n = tau.size();
+        if (dp) {
+            double d_eps_p = 0;
+            for (std::size_t j = 0; j < n; ++j) {
+                const double gxy = (vx[j + 1] - vx[j]) / dy, eyy = (vy[j + 1] - vy[j]) / dy;
+                Sym3 t = s[j];
+                jaumann_rotate(t, 0.5 * gxy, 0, 0, dt);
+                const Sym3 d_eps{0, eyy * dt, 0, 0.5 * gxy * dt, 0, 0};
+                s[j] = drucker_prager::update(t, d_eps, cone, &d_eps_p);
+                tau[j] = s[j].xy, syy[j] = s[j].yy - geo[j].yy;
+            }
+            return;
+        }
         for (std::size_t j = 0; j < n; ++j) {
             tau[j] += dt * G * (vx[j + 1] - vx[j]) / dy;
             syy[j] += dt * M * (vy[j + 1] - vy[j]) / dy;
             if (!tau_max.empty()) tau[j] = std::clamp(tau[j], -tau_max[j], tau_max[j]);
         }
+    }
+    // The DP column's horizontal stress less its geostatic part, at s (node units), linear
+    // between the cell centres as at_cells.
+    double sxx_dynamic(double s_nodes) const {
+        const double c = std::clamp(s_nodes - 0.5, 0.0, static_cast<double>(s.size() - 1));
+        const std::size_t j = std::min(static_cast<std::size_t>(c), s.size() - 2);
+        const double w = c - j;
+        return (1 - w) * (s[j].xx - geo[j].xx) + w * (s[j + 1].xx - geo[j + 1].xx);
     }
     // Rayleigh damping, as the soil gets it (Engine::rayleigh): the viscous stresses beta_K G
     // dvx/dy and beta_K M dvy/dy from the current velocities ...
@@ -81,11 +128,7 @@ struct Column {
                     damp;
         }
         vx[0] = base_vel[0], vy[0] = base_vel[1];
-        for (std::size_t j = 0; j < n; ++j) {
-            tau[j] += dt * G * (vx[j + 1] - vx[j]) / dy;
-            syy[j] += dt * M * (vy[j + 1] - vy[j]) / dy;
-            if (!tau_max.empty()) tau[j] = std::clamp(tau[j], -tau_max[j], tau_max[j]);
-        }
+        stresses(dt);
     }
     // Linear interpolation of node values (velocities) and of cell values (stresses).
     static double at_nodes(const std::vector<double>& f, double s) {
@@ -101,7 +144,8 @@ struct Column {
 
 class FreeField final : public Boundary {
   public:
-    explicit FreeField(const ParamValues& p) : dashpots_(p.boolean("dashpots")) {
+    explicit FreeField(const ParamValues& p)
+        : dashpots_(p.boolean("dashpots")), no_tension_(p.boolean("no_tension")) {
         for (const auto& s : p.strings("sides")) {
             const int k = wall_side_from_name(s);
             if (k != wall_left && k != wall_right)
@@ -113,6 +157,8 @@ class FreeField final : public Boundary {
         k0_ = p.real("k0");
         friction_deg_ = p.real("friction_angle") * 180.0 / M_PI;  // declared in deg, stored in rad
         cohesion_ = p.real("cohesion");
+        dp_column_ = p.string("column") == "drucker_prager";
+        dilatancy_deg_ = p.real("dilatancy_angle") * 180.0 / M_PI;
         walls_.kind = Kind::free_field;
         ex_.copy_velocity = true;
     }
@@ -162,11 +208,29 @@ class FreeField final : public Boundary {
                 if (phi_deg < 0) phi_deg = from_soil ? mat.strength.friction_deg : 0.0;
                 if (coh < 0) coh = from_soil ? mat.strength.cohesion : 0.0;
             }
-            if (phi_deg > 0 || coh > 0) {
+            const double g = -scene.gravity[kDim - 1];
+            if ((phi_deg > 0 || coh > 0) && dp_column_) {
+                if (dilatancy_deg_ > phi_deg)
+                    throw InputError("free_field: dilatancy_angle (" +
+                                     std::to_string(dilatancy_deg_) +
+                                     " deg) must not exceed the friction angle (" +
+                                     std::to_string(phi_deg) + " deg)");
+                // The soil's cone, in plane strain, the whole stress of every cell.
+                const drucker_prager::Fit f = drucker_prager::fit(
+                    phi_deg * M_PI / 180.0, coh, drucker_prager::FitKind::plane_strain);
+                c.dp = true;
+                c.cone = {mat.elastic.bulk, c.G, f.alpha, f.k,
+                          std::sin(dilatancy_deg_ * M_PI / 180.0)};
+                c.s.resize(c.tau.size()), c.geo.resize(c.tau.size());
+                for (std::size_t j = 0; j < c.tau.size(); ++j) {
+                    const double sv = -c.rho * g * (c.height - (j + 0.5) * c.dy);
+                    c.geo[j] = Sym3{c.k0 * sv, sv, c.k0 * sv, 0, 0, 0};
+                    c.s[j] = c.geo[j];
+                }
+            } else if (phi_deg > 0 || coh > 0) {
                 // Elastic-perfectly plastic in shear on horizontal planes: |tau| <= c + sigma_v
                 // tan(phi), sigma_v the geostatic vertical stress at the cell centre.
                 c.tau_max.resize(c.tau.size());
-                const double g = -scene.gravity[kDim - 1];
                 for (std::size_t j = 0; j < c.tau.size(); ++j) {
                     const double depth = c.height - (j + 0.5) * c.dy;
                     c.tau_max[j] = coh + c.rho * g * depth * std::tan(phi_deg * M_PI / 180.0);
@@ -183,7 +247,10 @@ class FreeField final : public Boundary {
                 ps.data(f_side_)[i] = side == wall_left ? 0.0 : 1.0;
             os << ' ' << wall_side_name(side) << " (column " << c.height << " m, Vs "
                << std::sqrt(c.G / c.rho) << " m/s, K0 " << c.k0;
-            if (c.tau_max.empty())
+            if (c.dp)
+                os << ", Drucker-Prager c " << coh << " Pa, phi " << phi_deg << " deg, psi "
+                   << dilatancy_deg_ << " deg)";
+            else if (c.tau_max.empty())
                 os << ", elastic)";
             else
                 os << ", |tau| <= " << coh << " Pa + sigma_v tan " << phi_deg << " deg)";
@@ -222,6 +289,13 @@ class FreeField final : public Boundary {
         StateWriter w{out};
         for (const Column& c : columns_) {
             w.put_vector(c.vx), w.put_vector(c.vy), w.put_vector(c.tau), w.put_vector(c.syy);
+            if (c.dp) {  // the DP column's full stresses (xx, yy, zz, xy), bit for bit
+                std::vector<double> comp(4 * c.s.size());
+                for (std::size_t j = 0; j < c.s.size(); ++j)
+                    comp[4 * j] = c.s[j].xx, comp[4 * j + 1] = c.s[j].yy,
+                             comp[4 * j + 2] = c.s[j].zz, comp[4 * j + 3] = c.s[j].xy;
+                w.put_vector(comp);
+            }
         }
     }
     void load_state(std::span<const std::uint8_t> in) override {
@@ -235,6 +309,15 @@ class FreeField final : public Boundary {
                     "free_field: the checkpointed columns do not match this case's");
             c.vx = std::move(vx), c.vy = std::move(vy), c.tau = std::move(tau),
             c.syy = std::move(syy);
+            if (c.dp) {
+                auto comp = r.get_vector<double>();
+                if (comp.size() != 4 * c.s.size())
+                    throw std::runtime_error(
+                        "free_field: the checkpointed column stresses do not match this case's");
+                for (std::size_t j = 0; j < c.s.size(); ++j)
+                    c.s[j] =
+                        Sym3{comp[4 * j], comp[4 * j + 1], comp[4 * j + 2], comp[4 * j + 3], 0, 0};
+            }
         }
         if (!r.done())
             throw std::runtime_error("free_field: unexpected bytes after the column state");
@@ -294,7 +377,12 @@ class FreeField final : public Boundary {
             double syy_dyn = Column::at_cells(c.syy, s), sxy_ff = Column::at_cells(c.tau, s);
             if (viscous)
                 syy_dyn += Column::at_cells(c.syy_v, s), sxy_ff += Column::at_cells(c.tau_v, s);
-            const double sxx_ff = c.k0 * (-c.rho * gravity_ * depth) + c.lambda / c.M * syy_dyn;
+            // (the viscous part of sigma_xx is beta_K lambda eps_yy' = lambda/M times syy_v)
+            const double sxx_ff =
+                c.k0 * (-c.rho * gravity_ * depth) +
+                (c.dp ? c.sxx_dynamic(s) +
+                            (viscous ? c.lambda / c.M * Column::at_cells(c.syy_v, s) : 0.0)
+                      : c.lambda / c.M * syy_dyn);
             (void)syy_ff;
             // outward normal of the soil at this side: opposite of the particles' normal
             const double sgn = -ps.data(ex_.normal, 0)[i];
@@ -305,6 +393,17 @@ class FreeField final : public Boundary {
                 sxx_ext -= sgn * c.rho * std::sqrt(c.M / c.rho) * dvx;
                 sxy_ext -= sgn * c.rho * std::sqrt(c.G / c.rho) * dvy;
             }
+            // no_tension: the free field cannot pull the soil, nor shear it beyond the column's
+            // strength; the normal traction is capped at zero (the soil separates from the
+            // free field, as a tension crack would open) and the shear traction at the
+            // column's |tau| cap (mohr_coulomb_shear columns only).
+            if (no_tension_) {
+                sxx_ext = std::min(sxx_ext, 0.0);
+                if (!c.tau_max.empty()) {
+                    const double cap = Column::at_cells(c.tau_max, s);
+                    sxy_ext = std::clamp(sxy_ext, -cap, cap);
+                }
+            }
             // The side particles carry the target stress itself. (Mirroring it about the soil's,
             // 2 sigma_ext - sigma_soil, would put exactly sigma_ext at the interface, but it
             // feeds the soil's own stress noise back with the opposite sign and went unstable
@@ -314,11 +413,12 @@ class FreeField final : public Boundary {
         }
     }
 
-    bool dashpots_;
+    bool dashpots_, no_tension_;
     WallLayers walls_;
     WallExtrapolation ex_;
     int layers_ = 0;
-    double k0_ = 0, gravity_ = 0, friction_deg_ = 0, cohesion_ = 0;
+    double k0_ = 0, gravity_ = 0, friction_deg_ = 0, cohesion_ = 0, dilatancy_deg_ = 0;
+    bool dp_column_ = true;
     FieldId f_side_ = -1;
     Column columns_[2];
     double face_[2] = {0, 0};  // x of the left and right soil faces at rest
@@ -339,6 +439,9 @@ SEISPH_PLUGIN(registry) {
                           "sides to build"),
             bool_param("dashpots", true,
                        "viscous dashpots on the difference between soil and free-field motion"),
+            bool_param("no_tension", false,
+                       "the side cannot pull the soil: its normal traction is capped at zero (and "
+                       "the shear traction of mohr_coulomb_shear columns at their cap)"),
             real_param("k0", "-", 0.0,
                        "lateral earth pressure coefficient of the free field (0 = nu/(1-nu))")
                 .range(0, 10),
@@ -351,6 +454,15 @@ SEISPH_PLUGIN(registry) {
             real_param("cohesion", "Pa", -1.0,
                        "cohesion of the free-field columns (-1 = the soil model's own)")
                 .range(-1.0, INFINITY),
+            string_param("column", std::string("drucker_prager"),
+                         {"drucker_prager", "mohr_coulomb_shear"},
+                         "plasticity of the columns: drucker_prager (the full stress of each "
+                         "cell on the soil's cone, plane-strain fit, so the horizontal stress "
+                         "evolves as the soil's does) or mohr_coulomb_shear (elastic, |tau| "
+                         "capped at c + sigma_v tan phi, sigma_xx = K0 sigma_v + dynamic)"),
+            real_param("dilatancy_angle", "deg", 0.0,
+                       "dilatancy angle of the drucker_prager columns (0 <= psi <= phi)")
+                .range(0.0, 90.0),
             layers,
         },
         [](const ParamValues& p) { return std::make_unique<FreeField>(p); });
