@@ -5,7 +5,11 @@ add_library(seisph-core SHARED
   src/config_reader.cpp
   src/convergence.cpp
   src/engine.cpp
+  src/engine_plan.cpp
+  src/engine_setup.cpp
+  src/engine_state.cpp
   src/geometry.cpp
+  src/initial_conditions.cpp
   src/intensity.cpp
   src/json.cpp
   src/kernel.cpp

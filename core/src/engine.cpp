@@ -13,251 +13,20 @@
 #include <set>
 #include <sstream>
 
+#include "engine_internal.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/geometry.hpp"
 #include "seisph/motion.hpp"
 #include "seisph/registry.hpp"
+#include "seisph/sph_terms.hpp"
 #include "seisph/tensor.hpp"
 
 namespace seisph {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-// Inverse of a 2 x 2 matrix into inv; false (inv untouched) when |det| <= 1e-3, the threshold
-// below which a kernel-gradient correction matrix C counts as singular (an isolated particle).
-bool invert_correction_2x2(const double C[2][2], double inv[2][2]) {
-    const double det = C[0][0] * C[1][1] - C[0][1] * C[1][0];
-    if (!(std::abs(det) > 1e-3)) return false;
-    inv[0][0] = C[1][1] / det, inv[0][1] = -C[0][1] / det;
-    inv[1][0] = -C[1][0] / det, inv[1][1] = C[0][0] / det;
-    return true;
-}
-struct ScopedTimer {
-    double& acc;
-    Clock::time_point t0 = Clock::now();
-    ~ScopedTimer() { acc += std::chrono::duration<double>(Clock::now() - t0).count(); }
-};
+using detail::Clock;
+using detail::ScopedTimer;
 }  // namespace
-
-std::size_t add_boundary_particle(ParticleStore& ps, Kind kind, std::uint16_t group, const Vec& x,
-                                  double density, double dx) {
-    const std::size_t i = ps.append(kind, 0, group);
-    const FieldId fp = ps.require(field::pos), f0 = ps.require(field::pos0);
-    for (int d = 0; d < kDim; ++d) ps.data(fp, d)[i] = x[d], ps.data(f0, d)[i] = x[d];
-    ps.data(ps.require(field::rho))[i] = density;
-    ps.data(ps.require(field::mass))[i] = density * std::pow(dx, kDim);
-    return i;
-}
-
-Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry) {
-    ScopedTimer timer{stats_.timers.seconds[PhaseTimers::setup]};
-    h_ = case_.h();
-    f_pos_ = ps_.add_field(field::pos, kDim);
-    f_pos0_ = ps_.add_field(field::pos0, kDim);
-    f_vel_ = ps_.add_field(field::vel, kDim);
-    f_acc_ = ps_.add_field(field::acc, kDim);
-    f_rho_ = ps_.add_field(field::rho);
-    f_drho_ = ps_.add_field(field::drho);
-    f_mass_ = ps_.add_field(field::mass);
-    f_stress_ = ps_.add_field(field::stress, kStressComponents);
-    f_velgrad_ = ps_.add_field(field::velgrad, kDim * kDim);
-    f_ref_ = f_pos0_;
-    for (const auto& st : case_.stages)
-        if (st.reset_displacement) f_ref_ = ps_.add_field("pos_ref", kDim);
-    for (const auto& st : case_.stages)
-        if (st.rayleigh.on && st.rayleigh.stiffness_elastic && f_srate_ < 0)
-            f_srate_ = ps_.add_field("stress_rate", kStressComponents);
-
-    // Constitutive models: one instance per (material, model) pair the stages use.
-    models_.resize(case_.materials.size());
-    for (std::size_t m = 0; m < case_.materials.size(); ++m) {
-        for (const auto& [name, params] : case_.materials[m].params) {
-            std::shared_ptr<ConstitutiveModel> impl;
-            try {
-                impl = registry_.make_constitutive(name, params);
-            } catch (const InputError& e) {  // name the table: the plugin only knows its parameters
-                throw InputError("materials." + case_.materials[m].name + " (" + name +
-                                 "): " + e.what());
-            }
-            impl->bind(ps_);
-            const ElasticModuli el = impl->elastic();
-            if (!(el.bulk > 0) || !(el.shear > 0))
-                throw InputError("materials." + case_.materials[m].name + ": model '" + name +
-                                 "' reports non-positive elastic moduli");
-            c_max_ = std::max(c_max_, std::sqrt(el.p_wave_modulus() / case_.materials[m].density));
-            models_[m].push_back({name, std::move(impl)});
-            plugin_names_[0].push_back(name);
-        }
-    }
-    std::sort(plugin_names_[0].begin(), plugin_names_[0].end());
-    plugin_names_[0].erase(std::unique(plugin_names_[0].begin(), plugin_names_[0].end()),
-                           plugin_names_[0].end());
-
-    for (const auto& g : case_.ground_motions) {
-        try {
-            motions_.push_back(registry_.make_ground_motion(g.type, g.params));
-        } catch (const InputError& e) {
-            throw InputError("ground_motions." + g.name + " (" + g.type + "): " + e.what());
-        }
-        plugin_names_[2].push_back(g.type);
-    }
-    // A stage shaken by several motions at once moves the base with their sum.
-    stage_sums_.resize(case_.stages.size());
-    for (std::size_t s = 0; s < case_.stages.size(); ++s) {
-        const auto& names = case_.stages[s].ground_motions;
-        if (names.size() < 2) continue;
-        std::vector<const GroundMotion*> parts;
-        for (const auto& name : names)
-            for (std::size_t g = 0; g < case_.ground_motions.size(); ++g)
-                if (case_.ground_motions[g].name == name) parts.push_back(motions_[g].get());
-        stage_sums_[s] = std::make_unique<motion::SumOfMotions>(std::move(parts));
-    }
-    generate_particles();
-    f_beta_ = ps_.find(field::beta_max);
-    f_wdist_ = ps_.find(field::wall_distance);
-    f_normal_ = ps_.find(field::normal);
-    if (f_beta_ >= 0 && (f_wdist_ < 0 || f_normal_ < 0))
-        throw std::logic_error("a boundary registered beta_max without wall_distance and normal");
-    setup_stabilisation();
-    if (f_ref_ != f_pos0_)
-        for (int d = 0; d < kDim; ++d)
-            std::copy_n(ps_.data(f_pos_, d), ps_.size(), ps_.data(f_ref_, d));
-
-    if (case_.fixed_dt) {
-        const double limit = case_.cfl * h_ / c_max_;
-        for (std::size_t s = 0; s < case_.stages.size(); ++s) {
-            const RayleighDamping rd = rayleigh(static_cast<int>(s));
-            if (rd.on && *case_.fixed_dt > limit * rd.dt_factor) {
-                std::ostringstream os;
-                os.precision(4);
-                os << "time.dt = " << *case_.fixed_dt << " s exceeds the stable limit of stage "
-                   << s + 1 << " '" << case_.stages[s].name
-                   << "' with Rayleigh damping, cfl*h/c_p * (sqrt(1 + xi_max^2) - xi_max) = "
-                   << limit << " * " << rd.dt_factor << " = " << limit * rd.dt_factor
-                   << " s (xi_max = beta_K c_p / dx = " << rd.xi_max
-                   << "); use dt <= " << limit * rd.dt_factor
-                   << " or remove time.dt for the adaptive step";
-                throw InputError(os.str());
-            }
-        }
-        if (*case_.fixed_dt > limit) {
-            std::ostringstream os;
-            os.precision(4);
-            os << "time.dt = " << *case_.fixed_dt
-               << " s exceeds the stable limit cfl*h/c_p = " << case_.cfl << " * " << h_ << " / "
-               << c_max_ << " = " << limit << " s; use dt <= " << limit
-               << " or remove time.dt for the adaptive step";
-            throw InputError(os.str());
-        }
-    }
-    ps_.shrink_to_fit();  // particles were appended one by one: up to 2x slack otherwise
-    search_ = std::make_unique<NeighbourSearch>(2.0 * h_, case_.skin_factor * h_);
-    if (case_.initial.stress == "k0") init_stress_k0();
-    rebuild_neighbours();
-    check_boundary_clearance();
-}
-
-Engine::~Engine() = default;
-
-// A boundary whose particles land inside a body, or closer to its soil than the lattice allows,
-// is a geometry mistake (issue 20 items 2 and 10): soil and boundary particles on one lattice
-// are dx apart, so anything closer than kMinClearance dx is an overlap; the run would start with
-// particles on top of each other and blow up, or silently carry a wall through the soil. A
-// boundary with no soil within the kernel support of any of its particles acts on nothing.
-void Engine::check_boundary_clearance() {
-    constexpr double kMinClearance = 0.75;  // of dx; a lattice neighbour is at 1 dx (+- jitter)
-    const std::size_t nb = case_.bodies.size(), n = ps_.owned();
-    struct Closest {
-        double d2 = std::numeric_limits<double>::infinity();
-        std::uint32_t soil = 0, boundary = 0;
-        std::size_t pairs = 0;
-    };
-    std::vector<Closest> closest(boundaries_.size());
-    const double* x[kDim];
-    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
-    const double r2max = 4.0 * h_ * h_;
-    const NeighbourList& nl = search_->list();
-    for (std::size_t i = 0; i < n; ++i) {
-        if (ps_.kind[i] != Kind::soil || ps_.group[i] >= nb) continue;
-        for (const std::uint32_t j : nl.of(i)) {
-            if (is_dynamic(ps_.kind[j]) || ps_.group[j] < nb) continue;
-            const std::size_t k = ps_.group[j] - nb;
-            if (k >= closest.size()) continue;
-            double r2 = 0;
-            for (int d = 0; d < kDim; ++d) r2 += (x[d][i] - x[d][j]) * (x[d][i] - x[d][j]);
-            if (r2 >= r2max) continue;
-            Closest& c = closest[k];
-            ++c.pairs;
-            if (r2 < c.d2) c.d2 = r2, c.soil = static_cast<std::uint32_t>(i), c.boundary = j;
-        }
-    }
-    // A boundary that holds soil itself (clamp adopts the soil it grips) touches that body.
-    std::vector<char> holds_soil(boundaries_.size(), 0);
-    for (std::size_t i = 0; i < n; ++i)
-        if (is_dynamic(ps_.kind[i]) && ps_.group[i] >= nb && ps_.group[i] - nb < holds_soil.size())
-            holds_soil[ps_.group[i] - nb] = 1;
-    const double dx = case_.dx;
-    for (std::size_t k = 0; k < boundaries_.size(); ++k) {
-        const Closest& c = closest[k];
-        const BoundaryInstance& b = boundaries_[k];
-        if (c.pairs == 0 && !holds_soil[k]) {
-            warnings_.push_back("boundaries." + b.name + " (" + b.type +
-                                ") touches no body: no soil particle lies within the kernel "
-                                "support 2h = " +
-                                std::to_string(2 * h_) + " m of its particles");
-            continue;
-        }
-        const double d = std::sqrt(c.d2);
-        if (c.pairs == 0 || d >= kMinClearance * dx) continue;
-        std::ostringstream os;
-        os.precision(4);
-        const std::size_t body = ps_.group[c.soil];
-        os << "boundaries." << b.name << " (" << b.type << ") cuts into bodies."
-           << case_.bodies[body].name << ": its particle at (" << x[0][c.boundary] << ", "
-           << x[kDim - 1][c.boundary] << ") lies " << d << " m (" << d / dx
-           << " dx) from the soil particle at (" << x[0][c.soil] << ", " << x[kDim - 1][c.soil]
-           << "); boundary and soil particles must be at least " << kMinClearance
-           << " dx = " << kMinClearance * dx
-           << " m apart (on one lattice they are dx apart): move the boundary's box or sides, or "
-              "the body, so that they do not overlap";
-        throw InputError(os.str());
-    }
-}
-
-void Engine::setup_stabilisation() {
-    const auto& st = case_.stabilisation;
-    bool tension = false, noise = false;
-    for (const auto& mm : models_)
-        for (const auto& m : mm) {
-            const ModelTraits t = m.impl->traits();
-            tension = tension || t.tensile_instability;
-            noise = noise || t.stress_noise;
-        }
-    art_stress_ = st.artificial_stress == "on" || (st.artificial_stress == "auto" && tension);
-    regularise_ = st.regularisation == "shepard" || st.regularisation == "mls" ||
-                  (st.regularisation == "auto" && noise);
-    const Kernel K(case_.kernel, h_);
-    as_n_ = st.as_n > 0 ? st.as_n : K.W(0.0) / K.W(case_.dx);
-    if (art_stress_) {
-        f_art_ = ps_.add_field("artificial_stress", 3);
-        // f^n = (W(r)/W(dx))^n tabulated over the support (linear interpolation; relative
-        // error below 1e-6 with 4096 intervals): exp(n log f) per pair cost 10-15 % of a
-        // Drucker-Prager step.
-        const int nt = 4096;
-        as_dr_ = K.support() / nt;
-        as_table_.resize(nt + 2);
-        for (int k = 0; k <= nt + 1; ++k)
-            as_table_[k] =
-                artificial_stress_factor(K, std::min(k * as_dr_, K.support()), case_.dx, as_n_);
-        if (st.as_form == "consistent") {
-            as_kappa_ = artificial_stress_kappa(K, case_.dx, as_n_);
-            for (double& t : as_table_) t -= as_kappa_;
-        }
-    }
-    if (st.xsph > 0) f_xsph_ = ps_.add_field("xsph_velocity", kDim);
-    if (case_.momentum_correction) f_kc_ = ps_.add_field(field::kernel_correction, kDim * kDim);
-    second_order_ = case_.momentum_correction && case_.second_order_correction;
-}
 
 BaseMotion Engine::base_motion(double t) const {
     return motion_ ? motion_->at(t) : BaseMotion{Vec{}, Vec{}, held_disp_};
@@ -269,169 +38,6 @@ const GroundMotion* Engine::stage_motion(int s) const {
     for (std::size_t g = 0; g < case_.ground_motions.size() && !names.empty(); ++g)
         if (case_.ground_motions[g].name == names.front()) return motions_[g].get();
     return nullptr;
-}
-
-void Engine::generate_particles() {
-    const double dx = case_.dx;
-    const double vol = std::pow(dx, kDim);
-    std::set<std::array<long, kDim>> taken;
-    for (std::size_t b = 0; b < case_.bodies.size(); ++b) {
-        const BodyCase& body = case_.bodies[b];
-        const int mat = case_.material_index(body.material);
-        const double rho = case_.materials[mat].density;
-        const auto pts = fill_polygon(body.polygon, dx);
-        if (pts.empty())
-            throw InputError(
-                "bodies." + body.name + ": the geometry holds no lattice point at spacing " +
-                std::to_string(dx) + " m; enlarge it or reduce discretisation.spacing");
-        BodyInfo info{body.name,
-                      {},
-                      {},
-                      rho,
-                      static_cast<std::uint8_t>(mat),
-                      models_[mat].front().impl->elastic(),
-                      {},
-                      body.polygon};
-        for (const auto& m : models_[mat])
-            if (const ShearStrength s = m.impl->strength(); s.defined && !info.strength.defined)
-                info.strength = s;
-        info.lo.fill(std::numeric_limits<double>::infinity());
-        info.hi.fill(-std::numeric_limits<double>::infinity());
-        for (const auto& p : pts) {
-            if (!taken.insert(lattice_index(p, dx)).second)
-                throw InputError("bodies." + body.name + ": overlaps another body at (" +
-                                 std::to_string(p[0]) + ", " + std::to_string(p[1]) + ")");
-            const std::size_t i = ps_.append(Kind::soil, static_cast<std::uint8_t>(mat),
-                                             static_cast<std::uint16_t>(b));
-            for (int d = 0; d < kDim; ++d) {
-                ps_.data(f_pos_, d)[i] = p[d];
-                ps_.data(f_pos0_, d)[i] = p[d];
-                ps_.data(f_vel_, d)[i] = body.velocity[d];
-                info.lo[d] = std::min(info.lo[d], p[d] - 0.5 * dx);
-                info.hi[d] = std::max(info.hi[d], p[d] + 0.5 * dx);
-            }
-            ps_.data(f_rho_)[i] = rho;
-            ps_.data(f_mass_)[i] = rho * vol;
-        }
-        bodies_.push_back(info);
-    }
-
-    if (case_.jitter > 0) {
-        // Uniform offsets of up to +-jitter*dx/2 per coordinate, soil only, reproducible.
-        std::mt19937_64 rng(static_cast<std::uint64_t>(case_.jitter_seed));
-        std::uniform_real_distribution<double> u(-0.5 * case_.jitter * dx, 0.5 * case_.jitter * dx);
-        for (std::size_t i = 0; i < ps_.size(); ++i)
-            for (int d = 0; d < kDim; ++d) {
-                ps_.data(f_pos_, d)[i] += u(rng);
-                ps_.data(f_pos0_, d)[i] = ps_.data(f_pos_, d)[i];
-            }
-    }
-    if (case_.initial.cantilever) {
-        // First bending mode of a clamped-free beam (Gray, Monaghan & Swift 2001, eq. 36).
-        const auto& in = case_.initial;
-        const double kL = kCantileverFirstModeKL, k = kL / in.cantilever_length;
-        const double M = std::sin(kL) + std::sinh(kL), N = std::cos(kL) + std::cosh(kL);
-        const double Q = 2.0 * (std::cos(kL) * std::sinh(kL) - std::sin(kL) * std::cosh(kL));
-        for (std::size_t i = 0; i < ps_.size(); ++i) {
-            const double xk = k * (ps_.data(f_pos_, 0)[i] - in.cantilever_clamp_x);
-            if (xk <= 0) continue;
-            ps_.data(f_vel_, 1)[i] +=
-                in.cantilever_amplitude *
-                (M * (std::cos(xk) - std::cosh(xk)) - N * (std::sin(xk) - std::sinh(xk))) / Q;
-        }
-    }
-    if (case_.initial.pulse) {
-        const auto& in = case_.initial;
-        for (std::size_t i = 0; i < ps_.size(); ++i) {
-            const double q =
-                (ps_.data(f_pos_, in.pulse_axis)[i] - in.pulse_centre) / in.pulse_width;
-            ps_.data(f_vel_, in.pulse_axis)[i] += in.pulse_amplitude * std::exp(-0.5 * q * q);
-        }
-    }
-
-    SceneInfo scene{dx, h_, 2.0 * h_, case_.gravity, bodies_};
-    for (std::size_t k = 0; k < case_.boundaries.size(); ++k) {
-        const auto& bc = case_.boundaries[k];
-        BoundaryInstance bi;
-        bi.name = bc.name, bi.type = bc.type;
-        bi.group = static_cast<std::uint16_t>(case_.bodies.size() + k);
-        bi.impl = registry_.make_boundary(bc.type, bc.params);
-        bi.phases = bi.impl->phases();
-        bi.impl->bind(ps_);
-        const std::size_t before = ps_.size();
-        try {
-            bi.impl->generate(ps_, scene, bi.group);
-        } catch (const PluginError&) {
-            throw;
-        } catch (const InputError& e) {
-            throw InputError("boundaries." + bc.name + ": " + e.what());
-        } catch (const std::exception& e) {
-            throw PluginError("boundaries." + bc.name + " (" + bc.type + "): " + e.what());
-        }
-        if (ps_.size() == before &&
-            std::find(ps_.group.begin(), ps_.group.end(), bi.group) == ps_.group.end())
-            throw InputError("boundaries." + bc.name + ": the boundary generated no particles");
-        boundary_plans_.push_back(bc.name + ": " + bi.impl->describe());
-        boundaries_.push_back(std::move(bi));
-        plugin_names_[1].push_back(bc.type);
-    }
-
-    // Monitors follow the nearest soil particle (not a kernel interpolation): the recorded
-    // motion is that of a material point, as an accelerometer buried in the soil.
-    for (const auto& m : case_.monitors) {
-        double best = std::numeric_limits<double>::infinity();
-        std::uint32_t best_i = 0;
-        for (std::size_t i = 0; i < ps_.size(); ++i) {
-            if (ps_.kind[i] != Kind::soil) continue;
-            double r2 = 0;
-            for (int d = 0; d < kDim; ++d)
-                r2 += std::pow(ps_.data(f_pos_, d)[i] - m.position[d], 2);
-            if (r2 < best) best = r2, best_i = static_cast<std::uint32_t>(i);
-        }
-        if (std::sqrt(best) > 2.0 * dx)
-            throw InputError("monitors." + m.name + ".position: no soil particle within 2 dx of (" +
-                             std::to_string(m.position[0]) + ", " + std::to_string(m.position[1]) +
-                             "); the point is outside the soil");
-        monitor_ids_.push_back(ps_.id[best_i]);
-    }
-}
-
-void Engine::init_stress_k0() {
-    // sigma_v(y) = -g * (mass per unit area of soil above): sum rho * dx over the lattice
-    // column above each particle, half a cell for the particle itself. Handles layers.
-    double gmag = 0;
-    for (int d = 0; d < kDim - 1; ++d)
-        if (case_.gravity[d] != 0)
-            throw InputError(
-                "initial.stress = \"k0\" needs gravity along -y; physics.gravity has a horizontal "
-                "part");
-    gmag = -case_.gravity[kDim - 1];
-    if (!(gmag > 0))
-        throw InputError("initial.stress = \"k0\" needs physics.gravity pointing down (-y)");
-    const double dx = case_.dx;
-    std::map<long, std::vector<std::uint32_t>> columns;
-    for (std::size_t i = 0; i < ps_.size(); ++i)
-        if (ps_.kind[i] == Kind::soil)
-            columns[static_cast<long>(std::floor(ps_.data(f_pos_, 0)[i] / dx))].push_back(
-                static_cast<std::uint32_t>(i));
-    const double* y = ps_.data(f_pos_, kDim - 1);
-    for (auto& [col, idx] : columns) {
-        std::sort(idx.begin(), idx.end(), [&](auto a, auto b) { return y[a] > y[b]; });
-        double above = 0;  // kg/m^2
-        for (auto i : idx) {
-            const int mat = ps_.material[i];
-            const ElasticModuli el = models_[mat].front().impl->elastic();
-            const double nu = el.poisson();
-            const double k0 = case_.initial.k0 ? *case_.initial.k0 : nu / (1.0 - nu);
-            const double rho = ps_.data(f_rho_)[i];
-            const double sv = -gmag * (above + 0.5 * rho * dx);
-            above += rho * dx;
-            ps_.data(f_stress_, 0)[i] = k0 * sv;
-            ps_.data(f_stress_, kDim - 1)[i] = sv;
-            ps_.data(f_stress_, 2)[i] =
-                k0 * sv;  // sigma_zz (plane strain) or the third normal stress
-        }
-    }
 }
 
 void Engine::rebuild_neighbours() {
@@ -657,21 +263,28 @@ void Engine::compute_dt(double until) {
     if (left < dt_ * 1.5 && left > 0) dt_ = left < dt_ ? left : 0.5 * left;
 }
 
-// Eq. 11 of the paper for a pair (soil i, Morris-type boundary particle j): the pair sees
-// V_B = (1 - beta) V_A + beta V_wall, i.e. the velocity difference scaled by beta, with
-// beta = min(beta_max, 1 + d_B / d_A) and d_A the soil particle's distance to the surface.
-struct MorrisView {
+namespace {
+// The pair modifier the boundaries declared (Boundary::pair_modifier, PairModifier::eq11): paper
+// eq. 11 on the pairs (soil i, boundary particle j), sph::eq11_velocity_factor, from the
+// fields the declaration names.
+struct Eq11Pairs {
     const double* beta_max = nullptr;
     const double* d_wall = nullptr;
     const double* n[kDim] = {};
-    double factor(const double* xi, const double* const* x, std::uint32_t j) const {
+    Eq11Pairs(const ParticleStore& ps, FieldId beta, FieldId depth, FieldId normal) {
+        if (beta < 0) return;
+        beta_max = ps.data(beta), d_wall = ps.data(depth);
+        for (int d = 0; d < kDim; ++d) n[d] = ps.data(normal, d);
+    }
+    double factor(const double (&xij)[kDim], std::uint32_t j) const {
         const double bm = beta_max[j];
-        if (bm <= 0) return 1.0;
-        double dA = -d_wall[j];
-        for (int d = 0; d < kDim; ++d) dA += (xi[d] - x[d][j]) * n[d][j];
-        return dA > 0 ? std::min(bm, 1.0 + d_wall[j] / dA) : bm;
+        if (bm <= 0) return 1.0;  // soil, or a particle of a boundary without the modifier
+        double nj[kDim];
+        for (int d = 0; d < kDim; ++d) nj[d] = n[d][j];
+        return sph::eq11_velocity_factor(bm, d_wall[j], xij, nj);
     }
 };
+}  // namespace
 
 // Kernel-gradient correction matrices for momentum_correction, before pass 1 (positions at t_n):
 // C_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij over all neighbours (boundary particles included),
@@ -700,12 +313,11 @@ void Engine::correction_matrices() {
             const double dx0 = x[0][i] - x[0][j], dx1 = x[1][i] - x[1][j],
                          r2 = dx0 * dx0 + dx1 * dx1;
             if (r2 >= sup2) continue;
-            const double w = -m[j] / rho[j] * K.F(std::sqrt(r2));
-            C[0][0] += w * dx0 * dx0, C[0][1] += w * dx0 * dx1, C[1][1] += w * dx1 * dx1;
+            sph::correction_matrix_pair_sym(C, -m[j] / rho[j] * K.F(std::sqrt(r2)), dx0, dx1);
         }
         C[1][0] = C[0][1];
         double inv[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
-        invert_correction_2x2(C, inv);  // the identity where C is singular
+        sph::invert_correction(C, inv);  // the identity where C is singular
         B[0][i] = inv[0][0], B[1][i] = inv[0][1], B[2][i] = inv[1][0], B[3][i] = inv[1][1];
         if (second_order_) {  // the moments T_i of second_order_stress(), soil only
             double T[3][2] = {};
@@ -898,11 +510,7 @@ void Engine::forces() {
     const double* R[3] = {};
     if constexpr (ArtificialStress)
         for (int k = 0; k < 3; ++k) R[k] = ps_.data(f_art_, k);
-    MorrisView mv;
-    if constexpr (Morris) {
-        mv.beta_max = ps_.data(f_beta_), mv.d_wall = ps_.data(f_wdist_);
-        for (int d = 0; d < kDim; ++d) mv.n[d] = ps_.data(f_normal_, d);
-    }
+    const Eq11Pairs pm(ps_, f_beta_, f_wdist_, f_normal_);
     const double* B[4] = {};
     if constexpr (Corrected)
         for (int k = 0; k < 4; ++k) B[k] = ps_.data(f_kc_, k);
@@ -915,6 +523,8 @@ void Engine::forces() {
     float* pf = pair_f_.data();
     const double* SO = (Corrected && second_order_) ? so_S_.data() : nullptr;
 
+    const sph::MonaghanViscosity viscosity{alpha, beta, c, h, eta2};
+
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad)
     for (std::size_t i = 0; i < n; ++i) {
@@ -925,6 +535,8 @@ void Engine::forces() {
         for (int p = 0; p < kDim; ++p)
             for (int q = 0; q < kDim; ++q)
                 si[p][q] = (SO ? SO[4 * i + 2 * p + q] : s[kVoigt[p][q]][i]) * iri2;
+        double Ri[3] = {};
+        if constexpr (ArtificialStress) Ri[0] = R[0][i], Ri[1] = R[1][i], Ri[2] = R[2][i];
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
             const std::uint32_t j = nbr[k];
             double dx[kDim], r2 = 0;
@@ -938,51 +550,36 @@ void Engine::forces() {
             pf[k] = static_cast<float>(F);
             double gw[kDim], vr = 0;
             double bf = 1.0;
-            if constexpr (Morris) bf = mv.factor(xi, x, j);
+            if constexpr (Morris) bf = pm.factor(dx, j);
             for (int d = 0; d < kDim; ++d) gw[d] = dx[d] * F, vr += bf * (vi[d] - v[d][j]) * dx[d];
             const double rhoj = rho[j], mj = m[j], irj2 = 1.0 / (rhoj * rhoj);
-            // Monaghan (1992) artificial viscosity, only for approaching pairs
-            double pi_ij = 0;
-            if (vr < 0) {
-                const double mu = h * vr / (r2 + eta2);
-                pi_ij = (-alpha * c * mu + beta * mu * mu) / (0.5 * (rhoi + rhoj));
-            }
+            const double pi_ij = viscosity(vr, r2, rhoi, rhoj);
             // paper eq. 5: sum_j m_j (sigma_i/rho_i^2 + sigma_j/rho_j^2 - Pi_ij I) grad_i W_ij
             double T[kDim][kDim];
             double t_c[kDim] = {};  // corrected stress terms (Corrected only)
             if constexpr (Corrected) {
-                static_assert(kDim == 2, "the corrected gradients are written for 2D");
                 // g = C^-T grad W (B row-major C^-1): the gradient rates() uses for L = L~ C^-1
-                const double gi[2] = {B[0][i] * gw[0] + B[2][i] * gw[1],
-                                      B[1][i] * gw[0] + B[3][i] * gw[1]};
-                const double gj[2] = {B[0][j] * gw[0] + B[2][j] * gw[1],
-                                      B[1][j] * gw[0] + B[3][j] * gw[1]};
+                double gi[2], gj[2], sj[2][2];
+                sph::corrected_kernel_gradient(gi, B[0][i], B[1][i], B[2][i], B[3][i], gw);
+                sph::corrected_kernel_gradient(gj, B[0][j], B[1][j], B[2][j], B[3][j], gw);
                 for (int p = 0; p < kDim; ++p)
                     for (int q = 0; q < kDim; ++q)
-                        t_c[p] += si[p][q] * gi[q] +
-                                  (SO ? SO[4 * j + 2 * p + q] : s[kVoigt[p][q]][j]) * irj2 * gj[q];
+                        sj[p][q] = SO ? SO[4 * j + 2 * p + q] : s[kVoigt[p][q]][j];
+                sph::corrected_stress_pair(t_c, si, gi, sj, irj2, gj);
                 for (int p = 0; p < kDim; ++p)
                     for (int q = 0; q < kDim; ++q) T[p][q] = 0.0;
             } else {
+                double sj[kDim][kDim];
                 for (int p = 0; p < kDim; ++p)
-                    for (int q = 0; q < kDim; ++q) T[p][q] = si[p][q] + s[kVoigt[p][q]][j] * irj2;
+                    for (int q = 0; q < kDim; ++q) sj[p][q] = s[kVoigt[p][q]][j];
+                sph::stress_pair_tensor(T, si, sj, irj2);
             }
             if constexpr (ArtificialStress) {
-                static_assert(kDim == 2, "artificial stress is written for 2D");
-                const double qt = r * as_inv_dr;
-                const auto it = static_cast<std::size_t>(qt);
-                const double fn =
-                    as_tab[it] + (qt - static_cast<double>(it)) * (as_tab[it + 1] - as_tab[it]);
-                T[0][0] += fn * (R[0][i] + R[0][j]);
-                T[1][1] += fn * (R[1][i] + R[1][j]);
-                T[0][1] += fn * (R[2][i] + R[2][j]);
-                T[1][0] += fn * (R[2][i] + R[2][j]);
+                const double fn = sph::interpolate_table(as_tab, r * as_inv_dr);
+                const double Rj[3] = {R[0][j], R[1][j], R[2][j]};
+                sph::add_artificial_stress(T, fn, Ri, Rj);
             }
-            for (int p = 0; p < kDim; ++p) {
-                double t = t_c[p] - pi_ij * gw[p];
-                for (int q = 0; q < kDim; ++q) t += T[p][q] * gw[q];
-                ai[p] += mj * t;
-            }
+            sph::momentum_pair(ai, mj, T, pi_ij, t_c, gw);
         }
         double check = 0;
         for (int d = 0; d < kDim; ++d) a[d][i] = ai[d] + g[d], check += ai[d];
@@ -1011,11 +608,7 @@ void Engine::rates() {
     double* xs[kDim] = {};
     if constexpr (Xsph)
         for (int d = 0; d < kDim; ++d) xs[d] = ps_.data(f_xsph_, d);
-    MorrisView mv;
-    if constexpr (Morris) {
-        mv.beta_max = ps_.data(f_beta_), mv.d_wall = ps_.data(f_wdist_);
-        for (int d = 0; d < kDim; ++d) mv.n[d] = ps_.data(f_normal_, d);
-    }
+    const Eq11Pairs pm(ps_, f_beta_, f_wdist_, f_normal_);
     const double eps_x = case_.stabilisation.xsph;
     const bool correct = case_.gradient_correction;
     // With momentum_correction, C^-1 of these positions is stored already: no need to sum C here.
@@ -1037,30 +630,23 @@ void Engine::rates() {
             const std::uint32_t j = nbr[k];
             const double F = pf[k];
             const double Vj = m[j] / rho[j];
+            double xij[kDim], r2 = 0;
+            for (int d = 0; d < kDim; ++d) xij[d] = xi[d] - x[d][j], r2 += xij[d] * xij[d];
             double bf = 1.0;
-            if constexpr (Morris) bf = mv.factor(xi, x, j);
-            double gw[kDim], dv[kDim], vg = 0, r2 = 0;
-            for (int d = 0; d < kDim; ++d) {
-                const double dd = xi[d] - x[d][j];
-                r2 += dd * dd;
-                gw[d] = dd * F;
-                dv[d] = bf * (vi[d] - v[d][j]);
-                vg += dv[d] * gw[d];
-            }
-            div += Vj * vg;
-            for (int p = 0; p < kDim; ++p)
-                for (int q = 0; q < kDim; ++q) Li[p][q] -= Vj * dv[p] * gw[q];
-            if (sum_c)
-                for (int p = 0; p < kDim; ++p)
-                    for (int q = 0; q < kDim; ++q) Ci[p][q] -= Vj * (xi[p] - x[p][j]) * gw[q];
+            if constexpr (Morris) bf = pm.factor(xij, j);
+            double gw[kDim], dv[kDim];
+            for (int d = 0; d < kDim; ++d) gw[d] = xij[d] * F, dv[d] = bf * (vi[d] - v[d][j]);
+            div += sph::continuity_pair(Vj, dv, gw);
+            sph::velocity_gradient_pair(Li, Vj, dv, gw);
+            if (sum_c) sph::correction_matrix_pair(Ci, Vj, xij, gw);
             if constexpr (Xsph) {
                 if (F != 0.0 && is_dynamic(kind[j])) {
-                    const double w = K.W(std::sqrt(r2)) * 2.0 * m[j] / (rho[i] + rho[j]);
+                    const double w = sph::xsph_weight(K.W(std::sqrt(r2)), m[j], rho[i], rho[j]);
                     for (int d = 0; d < kDim; ++d) xc[d] -= w * dv[d];
                 }
             }
         }
-        drho[i] = rho[i] * div;  // paper eq. 4
+        drho[i] = sph::continuity_rate(rho[i], div);  // paper eq. 4
         if (correct) {
             // Kernel gradient correction (Randles & Libersky 1996; Bonet & Lok 1999): L = L~ C^-1
             // with C = sum_j V_j (x_j - x_i) (x) grad W, so that a linear velocity field gives its
@@ -1069,18 +655,11 @@ void Engine::rates() {
             double inv[2][2];
             bool use = true;  // C ~ I in the bulk; a near-singular C keeps L~
             if (sum_c)
-                use = invert_correction_2x2(Ci, inv);
+                use = sph::invert_correction(Ci, inv);
             else  // momentum_correction: C^-1 stored by correction_matrices()
                 inv[0][0] = Bs[0][i], inv[0][1] = Bs[1][i], inv[1][0] = Bs[2][i],
                 inv[1][1] = Bs[3][i];
-            if (use) {
-                double Lc[2][2];
-                for (int p = 0; p < 2; ++p)
-                    for (int q = 0; q < 2; ++q)
-                        Lc[p][q] = Li[p][0] * inv[0][q] + Li[p][1] * inv[1][q];
-                for (int p = 0; p < 2; ++p)
-                    for (int q = 0; q < 2; ++q) Li[p][q] = Lc[p][q];
-            }
+            if (use) sph::correct_gradient(Li, inv);
         }
         double check = drho[i];
         for (int p = 0; p < kDim; ++p)
@@ -1153,16 +732,9 @@ void Engine::compute_artificial_stress() {
             R[0][i] = R[1][i] = R[2][i] = 0;
             continue;
         }
-        const double sxx = s[0][i], syy = s[1][i], sxy = s[3][i];
-        const double th = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-        const double c = std::cos(th), sn = std::sin(th), c2 = c * c, s2 = sn * sn, cs = c * sn;
-        const double p1 = c2 * sxx + 2 * cs * sxy + s2 * syy;
-        const double p2 = s2 * sxx - 2 * cs * sxy + c2 * syy;
-        const double irho2 = 1.0 / (rho[i] * rho[i]);
-        const double r1 = p1 > 0 ? -eps * p1 * irho2 : 0.0, r2 = p2 > 0 ? -eps * p2 * irho2 : 0.0;
-        R[0][i] = c2 * r1 + s2 * r2;
-        R[1][i] = s2 * r1 + c2 * r2;
-        R[2][i] = cs * (r1 - r2);
+        double Ri[3];
+        sph::gray_artificial_stress(s[0][i], s[1][i], s[3][i], rho[i], eps, Ri);
+        R[0][i] = Ri[0], R[1][i] = Ri[1], R[2][i] = Ri[2];
     }
 }
 
@@ -1212,20 +784,10 @@ void Engine::regularise_stress() {
                 if (!same(j)) continue;
                 double dx, dy;
                 const double w = weight(j, dx, dy);
-                const double p[3] = {1.0, dx, dy};
-                for (int a = 0; a < 3; ++a)
-                    for (int b = 0; b < 3; ++b) A[a][b] += w * p[a] * p[b];
+                sph::mls_moment_pair(A, w, dx, dy);
             }
-            // Cramer's rule for the first column of A^-1; fall back to Shepard if singular.
-            const double c00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
-            const double c01 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
-            const double c02 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
-            const double det = A[0][0] * c00 + A[0][1] * c01 + A[0][2] * c02;
-            if (std::abs(det) > 1e-12 * std::pow(A[0][0], 3) && A[0][0] > 0) {
-                beta[0] = c00 / det, beta[1] = c01 / det, beta[2] = c02 / det;
-            } else {
-                beta[0] = 1.0 / A[0][0];
-            }
+            // Cramer's rule for the first column of A^-1; Shepard where A is singular.
+            sph::mls_linear_correction(A, beta);
         }
         const double wi = m[i] / rho[i] * w0 * (mls ? beta[0] : 1.0);
         double sw = wi, acc[nc];
@@ -1234,7 +796,7 @@ void Engine::regularise_stress() {
             if (!same(j)) continue;
             double dx, dy;
             double w = weight(j, dx, dy);
-            if (mls) w *= beta[0] + beta[1] * dx + beta[2] * dy;
+            if (mls) w = sph::mls_weight(beta, w, dx, dy);
             sw += w;
             for (int c = 0; c < nc; ++c) acc[c] += s[c][j] * w;
         }
@@ -1282,19 +844,14 @@ void Engine::update_stress() {
 #pragma omp parallel for schedule(static)
         for (std::size_t k = 0; k < idx.size(); ++k) {
             const std::uint32_t i = idx[k];
-            if constexpr (kDim == 2) {
-                const double w = 0.5 * (L[1][i] - L[2][i]);
-                const double sxx = s[0][i], syy = s[1][i], sxy = s[3][i];
-                s[0][i] = sxx + dt * 2.0 * w * sxy;
-                s[1][i] = syy - dt * 2.0 * w * sxy;
-                s[3][i] = sxy + dt * w * (syy - sxx);
-            } else {
-                Sym3 t{s[0][i], s[1][i], s[2][i], s[3][i], s[4][i], s[5][i]};
-                jaumann_rotate(t, 0.5 * (L[1][i] - L[3][i]), 0.5 * (L[2][i] - L[6][i]),
-                               0.5 * (L[5][i] - L[7][i]), dt);
-                s[0][i] = t.xx, s[1][i] = t.yy, s[2][i] = t.zz, s[3][i] = t.xy, s[4][i] = t.xz,
-                s[5][i] = t.yz;
-            }
+            double Li[kDim * kDim];
+            for (int c = 0; c < kDim * kDim; ++c) Li[c] = L[c][i];
+            const Spin w = spin_of<kDim>(Li);
+            Sym3 t{s[0][i], s[1][i], s[2][i], s[3][i], 0, 0};
+            if constexpr (kDim == 3) t.xz = s[4][i], t.yz = s[5][i];
+            jaumann_rotate(t, w.xy, w.xz, w.yz, dt);
+            s[0][i] = t.xx, s[1][i] = t.yy, s[3][i] = t.xy;
+            if constexpr (kDim == 3) s[2][i] = t.zz, s[4][i] = t.xz, s[5][i] = t.yz;
         }
         // The rotated stress, so that the rate below is the model's own (co-rotational) one.
         if (f_srate_ >= 0)
@@ -1582,171 +1139,6 @@ void Engine::step(double until) {
     stats_.max_dt = std::max(stats_.max_dt, dt_);
 }
 
-// ---------------------------------------------------------------- checkpoint state
-
-namespace {
-constexpr std::uint32_t kEngineStateVersion = 1;
-}  // namespace
-
-void Engine::save_state(std::vector<std::uint8_t>& out) const {
-    StateWriter w{out};
-    w.put(kEngineStateVersion);
-    w.put(static_cast<std::uint64_t>(ps_.size()));
-    w.put_vector(ps_.kind), w.put_vector(ps_.material), w.put_vector(ps_.group),
-        w.put_vector(ps_.id);
-    w.put(static_cast<std::uint32_t>(ps_.field_count()));
-    for (FieldId f = 0; f < ps_.field_count(); ++f) {
-        w.put_string(ps_.name(f));
-        w.put(static_cast<std::uint32_t>(ps_.components(f)));
-        for (int k = 0; k < ps_.components(f); ++k) {
-            const auto* p = reinterpret_cast<const std::uint8_t*>(ps_.data(f, k));
-            out.insert(out.end(), p, p + ps_.size() * sizeof(double));
-        }
-    }
-    w.put(t_), w.put(dt_), w.put(static_cast<std::int32_t>(stage_)), w.put(vmax_), w.put(amax_);
-    const double wall =
-        run_wall0_ == Clock::time_point{}
-            ? wall_before_
-            : wall_before_ + std::chrono::duration<double>(Clock::now() - run_wall0_).count();
-    w.put(static_cast<std::uint64_t>(stats_.steps)), w.put(stats_.sim_time), w.put(wall);
-    w.put(static_cast<std::uint64_t>(stats_.neighbour_rebuilds)), w.put(stats_.min_dt),
-        w.put(stats_.max_dt);
-    w.put(stats_.timers.seconds);
-    w.put(next_monitor_), w.put(next_snapshot_), w.put(next_checkpoint_), w.put(stage_start_);
-    w.put(static_cast<std::uint8_t>(stage_done_)), w.put(ke_peak_), w.put(rest_since_);
-    w.put(static_cast<std::uint64_t>(rest_steps_));
-    w.put(static_cast<std::uint64_t>(stage_reports_.size()));
-    for (const auto& r : stage_reports_) {
-        w.put_string(r.name);
-        w.put(r.t_start), w.put(r.t_end), w.put(static_cast<std::uint8_t>(r.stopped_at_rest));
-        w.put(r.peak_kinetic_energy), w.put(r.end_kinetic_energy);
-    }
-    // The lists and the rebuild test depend on where the particles were at the last rebuild.
-    w.put_vector(search_->positions_at_build());
-    // Plugin state, each blob length-prefixed, in a fixed order: models, boundaries, motions.
-    std::vector<std::uint8_t> blob;
-    auto put_blob = [&](auto const& impl) {
-        blob.clear();
-        impl.save_state(blob);
-        w.put_vector(blob);
-    };
-    for (const auto& mm : models_)
-        for (const auto& m : mm) put_blob(*m.impl);
-    for (const auto& b : boundaries_) put_blob(*b.impl);
-    for (const auto& g : motions_) put_blob(*g);
-}
-
-void Engine::load_state(std::span<const std::uint8_t> in) {
-    StateReader r{in};
-    auto mismatch = [](const std::string& what) {
-        throw InputError("checkpoint does not fit this case: " + what);
-    };
-    try {
-        if (r.get<std::uint32_t>() != kEngineStateVersion) mismatch("engine state version differs");
-        const auto n = r.get<std::uint64_t>();
-        if (n != ps_.size())
-            mismatch(std::to_string(n) + " particles in the checkpoint, " +
-                     std::to_string(ps_.size()) + " from the case");
-        auto kind = r.get_vector<Kind>();
-        auto material = r.get_vector<std::uint8_t>();
-        auto group = r.get_vector<std::uint16_t>();
-        auto id = r.get_vector<std::uint32_t>();
-        if (kind.size() != n || material.size() != n || group.size() != n || id.size() != n)
-            mismatch("particle attributes have the wrong length");
-        // The same particles as the case generates: ids a permutation, and each particle of the
-        // kind, material and body (group) that the case gives the particle with its id.
-        {
-            std::vector<std::uint32_t> where(n, 0);
-            for (std::size_t i = 0; i < n; ++i) where[ps_.id[i]] = static_cast<std::uint32_t>(i);
-            std::vector<std::uint8_t> seen(n, 0);
-            for (std::size_t k = 0; k < n; ++k) {
-                if (id[k] >= n || seen[id[k]]++) mismatch("particle ids are not a permutation");
-                const std::uint32_t i = where[id[k]];
-                if (kind[k] != ps_.kind[i] || material[k] != ps_.material[i] ||
-                    group[k] != ps_.group[i])
-                    mismatch("particle " + std::to_string(id[k]) +
-                             " differs from the case's (kind, material or body)");
-            }
-        }
-        const auto nf = r.get<std::uint32_t>();
-        if (nf != static_cast<std::uint32_t>(ps_.field_count()))
-            mismatch(std::to_string(nf) + " particle fields in the checkpoint, " +
-                     std::to_string(ps_.field_count()) + " in this case");
-        for (FieldId f = 0; f < ps_.field_count(); ++f) {
-            const std::string name = r.get_string();
-            const auto comps = r.get<std::uint32_t>();
-            if (name != ps_.name(f) || comps != static_cast<std::uint32_t>(ps_.components(f)))
-                mismatch("particle field '" + name + "' where this case has '" + ps_.name(f) + "'");
-            for (int k = 0; k < ps_.components(f); ++k) {
-                r.need(n * sizeof(double));
-                std::memcpy(ps_.data(f, k), in.data() + r.at, n * sizeof(double));
-                r.at += n * sizeof(double);
-            }
-        }
-        ps_.kind = std::move(kind), ps_.material = std::move(material),
-        ps_.group = std::move(group);
-        ps_.id = std::move(id);
-        t_ = r.get<double>(), dt_ = r.get<double>(), stage_ = r.get<std::int32_t>();
-        if (stage_ < 0 || stage_ >= static_cast<int>(case_.stages.size()))
-            mismatch("stage out of range");
-        vmax_ = r.get<double>(), amax_ = r.get<double>();
-        stats_.steps = r.get<std::uint64_t>(), stats_.sim_time = r.get<double>();
-        wall_before_ = r.get<double>();
-        const auto rebuilds = static_cast<long long>(r.get<std::uint64_t>());
-        stats_.min_dt = r.get<double>(), stats_.max_dt = r.get<double>();
-        stats_.timers.seconds = r.get<decltype(stats_.timers.seconds)>();
-        next_monitor_ = r.get<double>(), next_snapshot_ = r.get<double>(),
-        next_checkpoint_ = r.get<double>();
-        stage_start_ = r.get<double>();
-        stage_done_ = r.get<std::uint8_t>() != 0, ke_peak_ = r.get<double>(),
-        rest_since_ = r.get<double>();
-        rest_steps_ = r.get<std::uint64_t>();
-        const auto nr = r.get<std::uint64_t>();
-        if (nr > case_.stages.size()) mismatch("more stage reports than stages");
-        stage_reports_.clear();
-        for (std::uint64_t k = 0; k < nr; ++k) {
-            StageReport sr;
-            sr.name = r.get_string();
-            sr.t_start = r.get<double>(), sr.t_end = r.get<double>();
-            sr.stopped_at_rest = r.get<std::uint8_t>() != 0;
-            sr.peak_kinetic_energy = r.get<double>(), sr.end_kinetic_energy = r.get<double>();
-            stage_reports_.push_back(std::move(sr));
-        }
-        std::vector<double> built = r.get_vector<double>();
-        if (built.size() != kDim * n)
-            mismatch("neighbour reference positions have the wrong length");
-        for (auto& mm : models_)
-            for (auto& m : mm) m.impl->load_state(r.get_vector<std::uint8_t>());
-        for (auto& b : boundaries_) b.impl->load_state(r.get_vector<std::uint8_t>());
-        for (auto& g : motions_) g->load_state(r.get_vector<std::uint8_t>());
-        if (!r.done()) mismatch("unexpected bytes after the engine state");
-
-        // The neighbour lists of the interrupted run were built from the positions at its last
-        // rebuild; rebuilding from those same positions (the store is in the order that rebuild
-        // left) gives the same lists and the identity order. Then the current positions return.
-        std::vector<double> now(kDim * n);
-        for (int d = 0; d < kDim; ++d)
-            for (std::size_t i = 0; i < n; ++i) {
-                now[kDim * i + d] = ps_.data(f_pos_, d)[i];
-                ps_.data(f_pos_, d)[i] = built[kDim * i + d];
-            }
-        const std::vector<std::uint32_t> before_ids = ps_.id;
-        rebuild_neighbours();
-        if (ps_.id != before_ids)
-            throw std::runtime_error(
-                "the checkpoint's particle order is not the neighbour search's");
-        for (int d = 0; d < kDim; ++d)
-            for (std::size_t i = 0; i < n; ++i) ps_.data(f_pos_, d)[i] = now[kDim * i + d];
-        rebuild_offset_ = rebuilds - static_cast<long long>(search_->rebuilds());
-        stats_.neighbour_rebuilds = static_cast<std::size_t>(rebuilds);
-    } catch (const InputError&) {
-        throw;
-    } catch (const std::exception& e) {
-        throw InputError(std::string("checkpoint does not fit this case: ").append(e.what()));
-    }
-    resumed_ = true;
-}
-
 // stop_at_rest: the stage ends once the soil's kinetic energy has stayed below `fraction` of
 // its stage peak for `window` of simulated time (half the fundamental shear period 4 H / Vs,
 // a full cycle of the energy of the slowest mode) and at least 20 consecutive steps.
@@ -1855,216 +1247,6 @@ RunEnd Engine::run(RunObserver& obs, const RunControl& ctl) {
     }
     obs.on_progress(*this, 1.0);
     return RunEnd::finished;
-}
-
-}  // namespace seisph
-
-namespace seisph {
-
-double Engine::planned_steps() const {
-    double steps = 0;
-    for (std::size_t s = 0; s < case_.stages.size(); ++s) {
-        double dt = case_.fixed_dt ? *case_.fixed_dt : case_.cfl * h_ / c_max_;
-        if (!case_.fixed_dt) {
-            const RayleighDamping r = rayleigh(static_cast<int>(s));
-            if (r.beta > 0) dt *= r.dt_factor;
-        }
-        steps += case_.stages[s].duration / dt;
-    }
-    return steps;
-}
-
-std::string Engine::step_keys() const {
-    std::ostringstream os;
-    os.precision(4);
-    if (case_.fixed_dt) {
-        os << "time.dt = " << *case_.fixed_dt << " s";
-        return os.str();
-    }
-    // The material with the fastest P wave sets c_p.
-    std::size_t best = 0;
-    double cp = -1;
-    for (std::size_t m = 0; m < case_.materials.size(); ++m)
-        for (const auto& mm : models_[m]) {
-            const ElasticModuli el = mm.impl->elastic();
-            const double c =
-                std::sqrt((el.bulk + 4.0 * el.shear / 3.0) / case_.materials[m].density);
-            if (c > cp) cp = c, best = m;
-        }
-    os << "the adaptive step time.cfl * h / c_p = " << case_.cfl << " * " << h_ << " m / " << c_max_
-       << " m/s";
-    if (cp > 0)
-        os << ", c_p from materials." << case_.materials[best].name
-           << " (its elastic moduli, e.g. young_modulus, and density = "
-           << case_.materials[best].density << " kg/m^3)";
-    return os.str();
-}
-
-std::string Engine::plan() const {
-    std::ostringstream os;
-    os.precision(4);
-    os << "particles: " << ps_.size() << " (soil " << count(Kind::soil) << ", wall "
-       << count(Kind::wall) << ", fixity " << count(Kind::fixity) << ", free_field "
-       << count(Kind::free_field) << ")\n";
-    os << "kernel: " << kernel_name(case_.kernel) << ", h = " << h_ << " m (" << case_.h_factor
-       << " dx), support " << 2 * h_ << " m, Verlet skin " << case_.skin_factor * h_ << " m\n";
-    os << "P-wave speed (max over models): " << c_max_ << " m/s; ";
-    if (case_.fixed_dt)
-        os << "fixed dt = " << *case_.fixed_dt << " s\n";
-    else
-        os << "adaptive dt = " << case_.cfl << " h/(c_p + |v|max) = " << case_.cfl * h_ / c_max_
-           << " s at rest\n";
-    {
-        const double np = static_cast<double>(std::max<std::size_t>(1, ps_.size()));
-        // The pair cache (F per listed pair, float) is allocated at the first step: count it as it
-        // will be.
-        const std::size_t lists = search_->list().bytes(),
-                          pairs = search_->list().index.size() * sizeof(float);
-        // So are the second-order correction's buffers (6 + 8 + 4 + 4 doubles per particle).
-        const std::size_t so =
-            second_order_ && so_T_.empty() ? 22 * sizeof(double) * ps_.size() : 0;
-        const std::size_t other =
-            bytes() + so - ps_.bytes() - lists - pair_f_.capacity() * sizeof(float);
-        os << "memory: " << std::lround((ps_.bytes() + lists + pairs + other) / np)
-           << " bytes per particle (fields " << std::lround(ps_.bytes() / np)
-           << ", neighbour lists " << std::lround(lists / np) << ", pair cache "
-           << std::lround(pairs / np) << ", cells and other " << std::lround(other / np) << "; "
-           << std::setprecision(3) << search_->list().index.size() / np
-           << " neighbours per particle)\n";
-        os << "fields:";
-        for (FieldId f = 0; f < ps_.field_count(); ++f)
-            os << ' ' << ps_.name(f)
-               << (ps_.components(f) > 1
-                       ? std::string("[").append(std::to_string(ps_.components(f))).append("]")
-                       : std::string());
-        os << "\n";
-    }
-    for (const auto& b : boundary_plans_) os << "boundary " << b << "\n";
-    double t0 = 0;
-    for (std::size_t s = 0; s < case_.stages.size(); ++s) {
-        const auto& st = case_.stages[s];
-        os << "stage " << s + 1 << " '" << st.name << "': t = " << t0 << " .. " << t0 + st.duration
-           << " s\n";
-        t0 += st.duration;
-        os << "  1. neighbour search (cell lists, rebuilt when a particle moved > skin/2)\n";
-        int k = 2;
-        bool pre = false;
-        for (const auto& b : boundaries_) pre = pre || (b.phases & kPhasePreInteraction);
-        if (pre) {
-            os << "  " << k++ << ". boundaries, virtual state:";
-            for (const auto& b : boundaries_)
-                if (b.phases & kPhasePreInteraction) os << ' ' << b.name << " (" << b.type << ")";
-            os << "\n";
-        }
-        if (f_kc_ >= 0)
-            os << "  " << k++ << ". kernel-gradient correction matrices C^-1 (momentum_correction)"
-               << (second_order_
-                       ? ", second-order moments T and the adjoint stress S = sigma - R / V"
-                       : "")
-               << "\n";
-        os << "  " << k++ << ". forces: momentum (eq. 5) from sigma_n"
-           << (f_kc_ >= 0 ? " with corrected kernel gradients" : "")
-           << ", artificial viscosity alpha = " << case_.av_alpha << ", beta = " << case_.av_beta
-           << ", gravity (" << case_.gravity[0] << ", " << case_.gravity[kDim - 1] << ") m/s^2"
-           << (!st.rayleigh.on ? ""
-               : st.rayleigh.stiffness_elastic
-                   ? "; sigma_n + the Rayleigh viscous stress beta_K C : D_e, D_e the elastic part "
-                     "of the last strain rate (the model's co-rotational stress rate, capped at "
-                     "|beta_K C : D|; not stored)"
-                   : "; sigma_n + the Rayleigh viscous stress beta_K (lambda tr(D) I + 2 mu D) of "
-                     "the last strain rate (not stored)")
-           << "\n";
-        os << "  " << k++ << ". kick: v += dt a";
-        if (st.damping_critical)
-            os << ", damping \"critical\" (2 omega_1 of the deepest column's shear mode)";
-        else if (st.damping > 0)
-            os << ", damping " << st.damping << " 1/s";
-        else if (!st.rayleigh.on)
-            os << ", no damping";
-        if (st.rayleigh.on)
-            os << (st.damping > 0 ? " and" : ",")
-               << " Rayleigh mass part -alpha_M (v - v_base) (semi-implicit)";
-        os << "\n";
-        bool mid = false;
-        for (const auto& b : boundaries_) mid = mid || (b.phases & kPhaseAfterKick);
-        if (mid) os << "  " << k++ << ". boundaries, virtual velocity from the kicked soil\n";
-        os << "  " << k++ << ". rates: velocity gradient and continuity (eq. 4) from v_{n+1}"
-           << (second_order_
-                   ? ", second-order correction L - T : grad L / 2 (second_order_correction)"
-                   : "")
-           << "\n";
-        os << "  " << k++ << ". stress: Jaumann rotation, then";
-        for (std::size_t m = 0; m < case_.materials.size(); ++m) {
-            std::string want = case_.materials[m].model;
-            if (auto it = st.models.find(case_.materials[m].name); it != st.models.end())
-                want = it->second;
-            os << ' ' << case_.materials[m].name << " -> " << want;
-        }
-        os << "\n  " << k++ << ". drift: x += dt v_{n+1}, rho += dt drho (symplectic Euler)\n";
-        bool post = false;
-        for (const auto& b : boundaries_) post = post || (b.phases & kPhasePostIntegration);
-        if (post) os << "  " << k++ << ". boundaries, motion\n";
-        os << "  ground motion: "
-           << (st.ground_motions.empty() ? std::string("none (base-motion phase skipped)")
-                                         : st.motion_label())
-           << "\n";
-        if (st.rayleigh.on) {
-            const RayleighDamping rd = rayleigh(static_cast<int>(s));
-            const double f1 = 1.0 / fundamental_period(static_cast<int>(s));
-            os << std::setprecision(4) << "  Rayleigh damping: xi = " << rd.ratio
-               << " at f_a = " << rd.f_a << " Hz and f_b = " << rd.f_b << " Hz";
-            if (st.rayleigh.auto_frequencies)
-                os << " (auto: f1 = Vs/(4H) and " << st.rayleigh.multiple << " f1)";
-            os << ": alpha_M = " << rd.alpha << " 1/s, beta_K = " << rd.beta << " s; xi(f1 = " << f1
-               << " Hz) = " << rd.ratio_at(f1) << "; stable step x " << rd.dt_factor
-               << " (sqrt(1 + xi_max^2) - xi_max, xi_max = beta_K c_p / dx = " << rd.xi_max
-               << ")\n";
-            bool ff = false;
-            for (const auto& b : boundaries_) ff = ff || b.type == "free_field";
-            if (ff) os << "  free-field columns damped the same way\n";
-        }
-        if (st.stop_at_rest > 0)
-            os << "  early stop (stop_at_rest): the stage ends once the soil's kinetic energy has "
-                  "stayed below "
-               << st.stop_at_rest
-               << " x its stage peak for T1/2 = " << 0.5 * fundamental_period(static_cast<int>(s))
-               << " s (T1 = 4 H / Vs of the deepest column) and at least 20 steps\n";
-        os << "  output gathered only when due\n";
-    }
-    os << "stabilisation: artificial stress " << (art_stress_ ? "on" : "off");
-    if (art_stress_) {
-        os << " (epsilon " << case_.stabilisation.as_epsilon << ", n " << as_n_;
-        if (case_.stabilisation.as_form == "consistent") os << ", consistent: f^n - " << as_kappa_;
-        os << ")";
-    }
-    os << "; stress regularisation "
-       << (regularise_
-               ? std::string(case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS") +
-                     " every " + std::to_string(case_.stabilisation.regularisation_every) + " steps"
-               : std::string("off"));
-    os << "; XSPH ";
-    if (f_xsph_ >= 0)
-        os << "epsilon " << case_.stabilisation.xsph;
-    else
-        os << "off";
-    os << "; eq. 11 boundary velocity " << (f_beta_ >= 0 ? "on" : "off (no fixity particles)")
-       << "\n";
-    if (case_.initial.stress == "k0")
-        os << "initial stress: K0 (direct geostatic initialisation)\n";
-    if (case_.output.checkpoint_interval > 0 || case_.output.checkpoint_wall_s > 0) {
-        os << "checkpoints: RUN_DIR/checkpoint.bin";
-        if (case_.output.checkpoint_interval > 0)
-            os << " every " << case_.output.checkpoint_interval << " s simulated";
-        if (case_.output.checkpoint_wall_s > 0)
-            os << " every " << case_.output.checkpoint_wall_s << " s of wall time";
-        os << ", and at the end (seisph run --resume RUN_DIR)\n";
-    } else {
-        os << "checkpoints: on SIGINT/SIGTERM only (set [output] checkpoint_interval for periodic "
-              "ones)\n";
-    }
-    if (case_.verification.kind != "none")
-        os << "verification: " << case_.verification.kind << "\n";
-    return os.str();
 }
 
 }  // namespace seisph

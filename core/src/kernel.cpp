@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "seisph/sph_terms.hpp"
+
 namespace seisph {
 
 KernelType kernel_from_name(const std::string& name) {
@@ -23,8 +25,7 @@ const char* kernel_name(KernelType t) {
 // times smaller: the oscillating plate ran about 3 % long from this alone. f^n - kappa has a zero
 // first moment and keeps f^n's slope in r, which is what resists the pairing of particles.
 double artificial_stress_factor(const Kernel& K, double r, double dx, double n) {
-    const double f = K.W(r) / K.W(dx);
-    return f > 0 ? std::exp(n * std::log(f)) : 0.0;
+    return sph::artificial_stress_pair_factor(K.W(r) / K.W(dx), n);
 }
 
 double artificial_stress_kappa(const Kernel& K, double dx, double n) {

@@ -181,6 +181,7 @@ class Engine {
   private:
     void generate_particles();
     void setup_stabilisation();
+    void collect_pair_modifiers();
     void init_stress_k0();
     void rebuild_neighbours();
     void compute_dt(double until);
@@ -231,7 +232,10 @@ class Engine {
     FieldId f_srate_ = -1;
     // optional fields: registered only when the scene uses them
     FieldId f_kc_ = -1;  ///< C^-1 per particle (momentum_correction only)
-    FieldId f_art_ = -1, f_xsph_ = -1, f_beta_ = -1, f_wdist_ = -1, f_normal_ = -1;
+    FieldId f_art_ = -1, f_xsph_ = -1;
+    // eq. 11's fields, from the boundaries' declared pair modifiers (collect_pair_modifiers)
+    FieldId f_beta_ = -1, f_wdist_ = -1, f_normal_ = -1;
+    std::vector<std::string> pair_modifier_boundaries_;  ///< "name (type)" of each declaring one
     bool art_stress_ = false, regularise_ = false;
     // second_order_correction: per particle the moments T (6), Q = V sigma T / 2 (8), the
     // effective stress S = sigma - R / V (4, not symmetric) and the first-order L (4)

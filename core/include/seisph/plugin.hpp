@@ -29,7 +29,7 @@
 
 namespace seisph {
 
-inline constexpr int kPluginApiVersion = 6;
+inline constexpr int kPluginApiVersion = 7;
 
 class Registry;
 
@@ -249,10 +249,32 @@ enum BoundaryPhase : unsigned {
     kPhasePostIntegration = 1u << 2,  ///< move boundary particles after the soil moved
 };
 
+/// How a boundary changes the pair terms between soil and its particles, declared to the engine
+/// (Boundary::pair_modifier) rather than recognised by it. The engine applies the declared
+/// modifier in its pair loops (seisph/sph_terms.hpp); a boundary declaring none is seen through
+/// the plain pair terms (its particles' own velocity and stress).
+struct PairModifier {
+    enum class Type {
+        none,
+        /// Paper eq. 11 (after Hiraoka et al.): a pair (soil i, boundary particle j) sees the
+        /// velocity difference scaled by beta = min(beta_max_j, 1 + d_B,j / d_A), d_A the soil
+        /// particle's distance to the boundary surface (sph::eq11_velocity_factor), in the
+        /// momentum (viscosity) and rate (velocity gradient, continuity) loops.
+        eq11_virtual_velocity,
+    };
+    Type type = Type::none;
+    /// eq11_virtual_velocity: the boundary's fields (registered in bind): beta_max (1; 0 on
+    /// particles it does not act through), the depth d_B below the surface (1) and the unit
+    /// normal into the soil (kDim). Boundaries declaring eq. 11 share the fields (one layout).
+    FieldId beta_max = -1, wall_distance = -1, normal = -1;
+};
+
 class Boundary {
   public:
     virtual ~Boundary() = default;
     virtual unsigned phases() const = 0;
+    /// The pair modifier this boundary declares (default: none). Asked once, after bind().
+    virtual PairModifier pair_modifier() const { return {}; }
     /// Create the boundary's particles: append to the store with this group and set pos
     /// (and any field the boundary registered). Called once, after the bodies exist.
     virtual void generate(ParticleStore& store, const SceneInfo& scene, std::uint16_t group) = 0;

@@ -50,24 +50,42 @@ inline Sym3 elastic_increment(const Sym3& de, double K, double G) {
             2 * G * de.yz};
 }
 
-/// Jaumann (co-rotational) part of the stress rate, applied over dt:
+/// Jaumann (co-rotational) part of the stress rate, applied over dt (Gray, Monaghan & Swift
+/// 2001, eq. 7; Bui et al. 2008, eq. 16), one function for 2D and 3D:
 ///   sigma += dt (W sigma - sigma W),  W = (L - L^T) / 2,
 /// so that a stress carried by a rigid rotation keeps its invariants (to O(dt^2) per step).
-/// `w` holds the three independent spin components W_xy, W_xz, W_yz (W_ab = -W_ba).
+/// w holds the three independent spin components W_xy, W_xz, W_yz (W_ab = -W_ba). Written out:
+///   d xx = 2 (W_xy s_xy + W_xz s_xz),   d yy = 2 (-W_xy s_xy + W_yz s_yz),
+///   d zz = -2 (W_xz s_xz + W_yz s_yz),  d xy = W_xy (s_yy - s_xx) + W_xz s_yz + W_yz s_xz,
+///   d xz = W_xz (s_zz - s_xx) + W_xy s_yz - W_yz s_xy,
+///   d yz = W_yz (s_zz - s_yy) - W_xy s_xz - W_xz s_xy.
+/// Plane strain (W_xz = W_yz = s_xz = s_yz = 0) leaves s_zz, s_xz, s_yz alone and rotates the
+/// in-plane part only, with the arithmetic of the 2D engine before this function served both.
 inline void jaumann_rotate(Sym3& s, double wxy, double wxz, double wyz, double dt) {
-    // (W s - s W)_ab = sum_k W_ak s_kb - s_ak W_kb; W = [[0, wxy, wxz], [-wxy, 0, wyz], [-wxz,
-    // -wyz, 0]]
-    const double W[3][3] = {{0, wxy, wxz}, {-wxy, 0, wyz}, {-wxz, -wyz, 0}};
-    const double S[3][3] = {{s.xx, s.xy, s.xz}, {s.xy, s.yy, s.yz}, {s.xz, s.yz, s.zz}};
-    double R[3][3];
-    for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) {
-            double r = 0;
-            for (int k = 0; k < 3; ++k) r += W[a][k] * S[k][b] - S[a][k] * W[k][b];
-            R[a][b] = r;
-        }
-    s.xx += dt * R[0][0], s.yy += dt * R[1][1], s.zz += dt * R[2][2];
-    s.xy += dt * R[0][1], s.xz += dt * R[0][2], s.yz += dt * R[1][2];
+    const Sym3 o = s;
+    s.xx = o.xx + dt * 2.0 * wxy * o.xy;
+    s.yy = o.yy - dt * 2.0 * wxy * o.xy;
+    s.xy = o.xy + dt * wxy * (o.yy - o.xx);
+    if (wxz == 0.0 && wyz == 0.0 && o.xz == 0.0 && o.yz == 0.0) return;  // in-plane only
+    s.xx += dt * 2.0 * wxz * o.xz;
+    s.yy += dt * 2.0 * wyz * o.yz;
+    s.zz -= dt * 2.0 * (wxz * o.xz + wyz * o.yz);
+    s.xy += dt * (wxz * o.yz + wyz * o.xz);
+    s.xz += dt * (wxz * (o.zz - o.xx) + wxy * o.yz - wyz * o.xy);
+    s.yz += dt * (wyz * (o.zz - o.yy) - wxy * o.xz - wxz * o.xy);
+}
+
+/// The spin components (W_xy, W_xz, W_yz) of a row-major velocity gradient L of kDim x kDim
+/// (W = (L - L^T) / 2; plane strain: W_xz = W_yz = 0), for jaumann_rotate.
+struct Spin {
+    double xy = 0, xz = 0, yz = 0;
+};
+template <int D>
+inline Spin spin_of(const double (&L)[D * D]) {
+    if constexpr (D == 2)
+        return {0.5 * (L[1] - L[2]), 0.0, 0.0};
+    else
+        return {0.5 * (L[1] - L[3]), 0.5 * (L[2] - L[6]), 0.5 * (L[5] - L[7])};
 }
 
 }  // namespace seisph

@@ -2,7 +2,8 @@
 // the sides, as the walls of a shaking-table box) that move rigidly with the ground motion.
 // Soil feels them through the paper's eq. 11 (after Hiraoka et al.):
 //   V_B = (1 - beta) V_A + beta V_seismic,  beta = min(beta_max, 1 + d_B / d_A),
-// evaluated per pair by the engine from the fields beta_max, wall_distance and normal; the
+// declared to the engine as a pair modifier (PairModifier::eq11_virtual_velocity, with the
+// fields beta_max, wall_distance and normal), which applies it per pair; the
 // particles' stress is extrapolated from the soil with the base acceleration in the
 // hydrostatic term (seisph/wall.hpp), so the soil above the base feels no gap.
 #include <cmath>
@@ -38,7 +39,15 @@ class Fixity final : public Boundary {
     void bind(ParticleStore& ps) override {
         ex_.normal = ps.add_field(field::normal, kDim);
         f_beta_ = ps.add_field(field::beta_max, 1);
-        ps.add_field(field::wall_distance, 1);
+        f_depth_ = ps.add_field(field::wall_distance, 1);
+    }
+
+    // The soil sees these particles through eq. 11 (declared, the engine applies it per pair).
+    PairModifier pair_modifier() const override {
+        PairModifier m;
+        m.type = PairModifier::Type::eq11_virtual_velocity;
+        m.beta_max = f_beta_, m.wall_distance = f_depth_, m.normal = ex_.normal;
+        return m;
     }
 
     void generate(ParticleStore& ps, const SceneInfo& scene, std::uint16_t group) override {
@@ -91,7 +100,7 @@ class Fixity final : public Boundary {
     WallExtrapolation ex_;
     int layers_ = 0;
     double density_ = 0;
-    FieldId f_beta_ = -1;
+    FieldId f_beta_ = -1, f_depth_ = -1;
     std::string describe_;
 };
 
