@@ -39,7 +39,7 @@ seisph_add_test(unit_tests SOURCES
   unit/test_limit_equilibrium.cpp unit/test_newmark.cpp unit/test_intensity.cpp unit/test_suite_stats.cpp
   unit/test_convergence.cpp unit/test_sph_terms.cpp LIBS PNG::PNG)
 seisph_add_test(plugin_tests SOURCES
-  plugins/test_loader.cpp
+  plugins/test_loader.cpp plugins/test_engine_phases.cpp
   ${PROJECT_SOURCE_DIR}/plugins/constitutive/linear_elastic/test_linear_elastic.cpp
   ${PROJECT_SOURCE_DIR}/plugins/constitutive/drucker_prager/test_drucker_prager.cpp
   ${PROJECT_SOURCE_DIR}/plugins/constitutive/mu_i/test_mu_i.cpp

@@ -164,6 +164,7 @@ void Engine::begin_stage(int s) {
         damping_ = 2.0 * std::numbers::pi * vs_min / (2.0 * height);
     }
     ray_ = rayleigh(s);
+    phases_ = phases_for(ray_.beta > 0);
 }
 
 double RayleighDamping::ratio_at(double f) const {
@@ -671,17 +672,27 @@ void Engine::rates() {
     if (bad) report_nonfinite("velocity gradient", f_velgrad_);
 }
 
+void Engine::dispatch_correction() {
+    auto go = [&](auto shape) {
+        using S = decltype(shape);
+        if (second_order_) {
+            const std::size_t n = ps_.size();
+            so_T_.resize(6 * n), so_Q_.resize(8 * n), so_S_.resize(4 * n), so_L_.resize(4 * n);
+        }
+        correction_matrices<S>();
+        if (second_order_) second_order_stress<S>();
+    };
+    if (case_.kernel == KernelType::cubic_spline)
+        go(CubicSpline{});
+    else
+        go(WendlandC2{});
+}
+
 void Engine::dispatch_forces() {
     const bool morris = f_beta_ >= 0, corrected = f_kc_ >= 0;
     auto go = [&](auto shape) {
         using S = decltype(shape);
         if (corrected) {
-            if (second_order_) {
-                const std::size_t n = ps_.size();
-                so_T_.resize(6 * n), so_Q_.resize(8 * n), so_S_.resize(4 * n), so_L_.resize(4 * n);
-            }
-            correction_matrices<S>();
-            if (second_order_) second_order_stress<S>();
             if (art_stress_)
                 morris ? forces<S, true, true, true>() : forces<S, true, false, true>();
             else
@@ -1109,29 +1120,136 @@ void Engine::boundary_phase(unsigned phase) {
     }
 }
 
-// One step of symplectic Euler: forces from (x_n, sigma_n); kick; rates from v_{n+1};
-// stress and positions to t_{n+1}.
+const char* step_phase_name(StepPhase p) {
+    switch (p) {
+        case StepPhase::neighbour_search:
+            return "neighbour_search";
+        case StepPhase::time_step:
+            return "time_step";
+        case StepPhase::viscous_stress:
+            return "viscous_stress";
+        case StepPhase::boundaries_pre:
+            return "boundaries_pre";
+        case StepPhase::artificial_stress:
+            return "artificial_stress";
+        case StepPhase::gradient_correction:
+            return "gradient_correction";
+        case StepPhase::forces:
+            return "forces";
+        case StepPhase::restore_stress:
+            return "restore_stress";
+        case StepPhase::kick:
+            return "kick";
+        case StepPhase::boundaries_after_kick:
+            return "boundaries_after_kick";
+        case StepPhase::rates:
+            return "rates";
+        case StepPhase::stress:
+            return "stress";
+        case StepPhase::regularisation:
+            return "regularisation";
+        case StepPhase::check_state:
+            return "check_state";
+        case StepPhase::drift:
+            return "drift";
+        case StepPhase::boundaries_post:
+            return "boundaries_post";
+    }
+    return "?";
+}
+
+// The step's phase list, the one place that decides what a step does: symplectic Euler,
+// forces from (x_n, sigma_n); kick; rates from v_{n+1}; stress and positions to t_{n+1}.
+// Rayleigh's stiffness part (viscous): the viscous stress is in the soil's stress from
+// viscous_stress to the forces (so that the boundaries extrapolate and the artificial stress
+// sees the stress the momentum equation uses), then restore_stress puts the stored state back
+// bit for bit.
+std::vector<StepPhase> Engine::phases_for(bool viscous) const {
+    auto declared = [&](unsigned phase) {
+        for (const auto& b : boundaries_)
+            if (b.phases & phase) return true;
+        return false;
+    };
+    using P = StepPhase;
+    std::vector<P> ph{P::neighbour_search, P::time_step};
+    if (viscous) ph.push_back(P::viscous_stress);
+    if (declared(kPhasePreInteraction)) ph.push_back(P::boundaries_pre);
+    if (art_stress_) ph.push_back(P::artificial_stress);
+    if (f_kc_ >= 0) ph.push_back(P::gradient_correction);
+    ph.push_back(P::forces);
+    if (viscous) ph.push_back(P::restore_stress);
+    ph.push_back(P::kick);
+    if (declared(kPhaseAfterKick)) ph.push_back(P::boundaries_after_kick);
+    ph.push_back(P::rates);
+    ph.push_back(P::stress);
+    if (regularise_) ph.push_back(P::regularisation);
+    ph.push_back(P::check_state);
+    ph.push_back(P::drift);
+    if (declared(kPhasePostIntegration)) ph.push_back(P::boundaries_post);
+    return ph;
+}
+
+std::vector<StepPhase> Engine::step_phases(int s) const {
+    return phases_for(rayleigh(s).beta > 0);
+}
+
+void Engine::run_phase(StepPhase p, double until) {
+    switch (p) {
+        case StepPhase::neighbour_search:
+            if (search_->needs_rebuild(ps_)) rebuild_neighbours();
+            break;
+        case StepPhase::time_step:
+            compute_dt(until);
+            break;
+        case StepPhase::viscous_stress:
+            add_viscous_stress();
+            break;
+        case StepPhase::boundaries_pre:
+            boundary_phase(kPhasePreInteraction);
+            break;
+        case StepPhase::artificial_stress:
+            compute_artificial_stress();
+            break;
+        case StepPhase::gradient_correction:
+            dispatch_correction();
+            break;
+        case StepPhase::forces:
+            dispatch_forces();
+            break;
+        case StepPhase::restore_stress:
+            restore_stress();
+            break;
+        case StepPhase::kick:
+            kick();
+            break;
+        case StepPhase::boundaries_after_kick:
+            boundary_phase(kPhaseAfterKick);
+            break;
+        case StepPhase::rates:
+            dispatch_rates();
+            break;
+        case StepPhase::stress:
+            update_stress();
+            break;
+        case StepPhase::regularisation:
+            if ((stats_.steps + 1) % case_.stabilisation.regularisation_every == 0)
+                regularise_stress();
+            break;
+        case StepPhase::check_state:
+            check_state();
+            break;
+        case StepPhase::drift:
+            drift();
+            break;
+        case StepPhase::boundaries_post:
+            boundary_phase(kPhasePostIntegration);
+            break;
+    }
+}
+
+// One step: the phases of the current stage (phases_for), in order.
 void Engine::step(double until) {
-    if (search_->needs_rebuild(ps_)) rebuild_neighbours();
-    compute_dt(until);
-    // Rayleigh stiffness part: the viscous stress is in the soil's stress from here to the
-    // forces (so that the boundaries extrapolate and the artificial stress sees the stress the
-    // momentum equation uses), then the stored state comes back bit for bit.
-    const bool viscous = ray_.beta > 0;
-    if (viscous) add_viscous_stress();
-    boundary_phase(kPhasePreInteraction);
-    if (art_stress_) compute_artificial_stress();
-    dispatch_forces();
-    if (viscous) restore_stress();
-    kick();
-    boundary_phase(kPhaseAfterKick);
-    dispatch_rates();
-    update_stress();
-    if (regularise_ && (stats_.steps + 1) % case_.stabilisation.regularisation_every == 0)
-        regularise_stress();
-    check_state();
-    drift();
-    boundary_phase(kPhasePostIntegration);
+    for (const StepPhase p : phases_) run_phase(p, until);
     t_ += dt_;
     ++stats_.steps;
     stats_.sim_time = t_;

@@ -48,6 +48,111 @@ std::string Engine::step_keys() const {
     return os.str();
 }
 
+// One line of the plan for phase p of stage s (the list itself is Engine::step_phases).
+std::string Engine::describe_phase(StepPhase p, int s) const {
+    const StageCase& st = case_.stages[static_cast<std::size_t>(s)];
+    std::ostringstream os;
+    os.precision(4);
+    auto boundaries_with = [&](unsigned phase) {
+        std::string names;
+        for (const auto& b : boundaries_)
+            if (b.phases & phase) names += " " + b.name + " (" + b.type + ")";
+        return names;
+    };
+    switch (p) {
+        case StepPhase::neighbour_search:
+            os << "neighbour search (cell lists, rebuilt when a particle moved > skin/2)";
+            break;
+        case StepPhase::time_step:
+            if (case_.fixed_dt)
+                os << "time step: fixed dt = " << *case_.fixed_dt << " s";
+            else
+                os << "time step: cfl h / (c_p + |v|max)"
+                   << (rayleigh(s).beta > 0 ? " x the Rayleigh factor" : "")
+                   << ", and force_cfl sqrt(h / |a|max); clipped to the stage's end";
+            break;
+        case StepPhase::viscous_stress:
+            os << (st.rayleigh.stiffness_elastic
+                       ? "Rayleigh viscous stress added to sigma_n: beta_K C : D_e, D_e the "
+                         "elastic part of the last strain rate (the model's co-rotational stress "
+                         "rate, capped at |beta_K C : D|; not stored)"
+                       : "Rayleigh viscous stress added to sigma_n: beta_K (lambda tr(D) I + 2 mu "
+                         "D) of the last strain rate (not stored)");
+            break;
+        case StepPhase::boundaries_pre:
+            os << "boundaries, virtual state:" << boundaries_with(kPhasePreInteraction);
+            break;
+        case StepPhase::artificial_stress:
+            os << "artificial stress R_i from the principal stresses (Gray et al. 2001)";
+            break;
+        case StepPhase::gradient_correction:
+            os << "kernel-gradient correction matrices C^-1 (momentum_correction)"
+               << (second_order_
+                       ? ", second-order moments T and the adjoint stress S = sigma - R / V"
+                       : "");
+            break;
+        case StepPhase::forces:
+            os << "forces: momentum (eq. 5) from sigma_n"
+               << (f_kc_ >= 0 ? " with corrected kernel gradients" : "")
+               << ", artificial viscosity alpha = " << case_.av_alpha
+               << ", beta = " << case_.av_beta << (art_stress_ ? ", artificial stress" : "")
+               << (pair_modifier_boundaries_.empty() ? "" : ", eq. 11 virtual velocity")
+               << ", gravity (" << case_.gravity[0] << ", " << case_.gravity[kDim - 1] << ") m/s^2";
+            break;
+        case StepPhase::restore_stress:
+            os << "the stored stress back (the viscous part only acted on the forces)";
+            break;
+        case StepPhase::kick:
+            os << "kick: v += dt a";
+            if (st.damping_critical)
+                os << ", damping \"critical\" (2 omega_1 of the deepest column's shear mode)";
+            else if (st.damping > 0)
+                os << ", damping " << st.damping << " 1/s";
+            else if (!st.rayleigh.on)
+                os << ", no damping";
+            if (st.rayleigh.on)
+                os << (st.damping > 0 ? " and" : ",")
+                   << " Rayleigh mass part -alpha_M (v - v_base) (semi-implicit)";
+            break;
+        case StepPhase::boundaries_after_kick:
+            os << "boundaries, virtual velocity from the kicked soil:"
+               << boundaries_with(kPhaseAfterKick);
+            break;
+        case StepPhase::rates:
+            os << "rates: velocity gradient and continuity (eq. 4) from v_{n+1}"
+               << (case_.gradient_correction ? ", corrected gradient L = L~ C^-1" : "")
+               << (f_xsph_ >= 0 ? ", XSPH velocity" : "")
+               << (second_order_
+                       ? ", second-order correction L - T : grad L / 2 (second_order_correction)"
+                       : "");
+            break;
+        case StepPhase::stress:
+            os << "stress: Jaumann rotation, then";
+            for (std::size_t m = 0; m < case_.materials.size(); ++m) {
+                std::string want = case_.materials[m].model;
+                if (auto it = st.models.find(case_.materials[m].name); it != st.models.end())
+                    want = it->second;
+                os << ' ' << case_.materials[m].name << " -> " << want;
+            }
+            break;
+        case StepPhase::regularisation:
+            os << "stress regularisation ("
+               << (case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS")
+               << ") every " << case_.stabilisation.regularisation_every << " steps";
+            break;
+        case StepPhase::check_state:
+            os << "check: a non-finite stress stops the run";
+            break;
+        case StepPhase::drift:
+            os << "drift: x += dt v_{n+1}, rho += dt drho (symplectic Euler)";
+            break;
+        case StepPhase::boundaries_post:
+            os << "boundaries, motion:" << boundaries_with(kPhasePostIntegration);
+            break;
+    }
+    return os.str();
+}
+
 std::string Engine::plan() const {
     std::ostringstream os;
     os.precision(4);
@@ -94,64 +199,10 @@ std::string Engine::plan() const {
         os << "stage " << s + 1 << " '" << st.name << "': t = " << t0 << " .. " << t0 + st.duration
            << " s\n";
         t0 += st.duration;
-        os << "  1. neighbour search (cell lists, rebuilt when a particle moved > skin/2)\n";
-        int k = 2;
-        bool pre = false;
-        for (const auto& b : boundaries_) pre = pre || (b.phases & kPhasePreInteraction);
-        if (pre) {
-            os << "  " << k++ << ". boundaries, virtual state:";
-            for (const auto& b : boundaries_)
-                if (b.phases & kPhasePreInteraction) os << ' ' << b.name << " (" << b.type << ")";
-            os << "\n";
-        }
-        if (f_kc_ >= 0)
-            os << "  " << k++ << ". kernel-gradient correction matrices C^-1 (momentum_correction)"
-               << (second_order_
-                       ? ", second-order moments T and the adjoint stress S = sigma - R / V"
-                       : "")
-               << "\n";
-        os << "  " << k++ << ". forces: momentum (eq. 5) from sigma_n"
-           << (f_kc_ >= 0 ? " with corrected kernel gradients" : "")
-           << ", artificial viscosity alpha = " << case_.av_alpha << ", beta = " << case_.av_beta
-           << ", gravity (" << case_.gravity[0] << ", " << case_.gravity[kDim - 1] << ") m/s^2"
-           << (!st.rayleigh.on ? ""
-               : st.rayleigh.stiffness_elastic
-                   ? "; sigma_n + the Rayleigh viscous stress beta_K C : D_e, D_e the elastic part "
-                     "of the last strain rate (the model's co-rotational stress rate, capped at "
-                     "|beta_K C : D|; not stored)"
-                   : "; sigma_n + the Rayleigh viscous stress beta_K (lambda tr(D) I + 2 mu D) of "
-                     "the last strain rate (not stored)")
-           << "\n";
-        os << "  " << k++ << ". kick: v += dt a";
-        if (st.damping_critical)
-            os << ", damping \"critical\" (2 omega_1 of the deepest column's shear mode)";
-        else if (st.damping > 0)
-            os << ", damping " << st.damping << " 1/s";
-        else if (!st.rayleigh.on)
-            os << ", no damping";
-        if (st.rayleigh.on)
-            os << (st.damping > 0 ? " and" : ",")
-               << " Rayleigh mass part -alpha_M (v - v_base) (semi-implicit)";
-        os << "\n";
-        bool mid = false;
-        for (const auto& b : boundaries_) mid = mid || (b.phases & kPhaseAfterKick);
-        if (mid) os << "  " << k++ << ". boundaries, virtual velocity from the kicked soil\n";
-        os << "  " << k++ << ". rates: velocity gradient and continuity (eq. 4) from v_{n+1}"
-           << (second_order_
-                   ? ", second-order correction L - T : grad L / 2 (second_order_correction)"
-                   : "")
-           << "\n";
-        os << "  " << k++ << ". stress: Jaumann rotation, then";
-        for (std::size_t m = 0; m < case_.materials.size(); ++m) {
-            std::string want = case_.materials[m].model;
-            if (auto it = st.models.find(case_.materials[m].name); it != st.models.end())
-                want = it->second;
-            os << ' ' << case_.materials[m].name << " -> " << want;
-        }
-        os << "\n  " << k++ << ". drift: x += dt v_{n+1}, rho += dt drho (symplectic Euler)\n";
-        bool post = false;
-        for (const auto& b : boundaries_) post = post || (b.phases & kPhasePostIntegration);
-        if (post) os << "  " << k++ << ". boundaries, motion\n";
+        // The phases step() runs in this stage, from the same list (Engine::step_phases).
+        int k = 1;
+        for (const StepPhase p : step_phases(static_cast<int>(s)))
+            os << "  " << k++ << ". " << describe_phase(p, static_cast<int>(s)) << "\n";
         os << "  ground motion: "
            << (st.ground_motions.empty() ? std::string("none (base-motion phase skipped)")
                                          : st.motion_label())

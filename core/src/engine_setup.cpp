@@ -131,6 +131,7 @@ Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry
     if (case_.initial.stress == "k0") init_stress_k0();
     rebuild_neighbours();
     check_boundary_clearance();
+    phases_ = phases_for(false);  // a step before any begin_stage: no Rayleigh damping
 }
 
 Engine::~Engine() = default;

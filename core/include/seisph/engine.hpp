@@ -99,6 +99,29 @@ struct RayleighDamping {
     double ratio_at(double f) const;
 };
 
+/// The phases of one step, in the order they run. Engine::step runs the list that
+/// Engine::step_phases gives for the stage, and `seisph check`'s plan (Engine::plan) prints the
+/// same list, so that the plan cannot say one thing and the step do another.
+enum class StepPhase : std::uint8_t {
+    neighbour_search,       ///< rebuild the lists when a particle moved more than skin/2
+    time_step,              ///< dt (adaptive or fixed), clipped to the stage's end
+    viscous_stress,         ///< Rayleigh stiffness part added to the stress (beta_K > 0)
+    boundaries_pre,         ///< boundaries' pre_interaction: virtual state for the forces
+    artificial_stress,      ///< R_i of each soil particle (Gray et al. 2001)
+    gradient_correction,    ///< C^-1 (momentum_correction) and the second-order moments
+    forces,                 ///< momentum, paper eq. 5
+    restore_stress,         ///< the stored stress back (after viscous_stress)
+    kick,                   ///< v += dt a
+    boundaries_after_kick,  ///< boundaries' after_kick: virtual velocity from the kicked soil
+    rates,                  ///< velocity gradient and continuity (paper eq. 4)
+    stress,                 ///< Jaumann rotation, then each material's model
+    regularisation,         ///< Shepard / MLS stress filter, every N steps
+    check_state,            ///< non-finite stress is a numerical failure
+    drift,                  ///< x += dt v, rho += dt drho
+    boundaries_post,        ///< boundaries' post_integration: their motion
+};
+const char* step_phase_name(StepPhase p);
+
 class Engine {
   public:
     Engine(const Case& c, Registry& registry);
@@ -154,6 +177,8 @@ class Engine {
     /// Original ids of the monitor particles (nearest soil particle to each monitor point).
     const std::vector<std::uint32_t>& monitor_ids() const { return monitor_ids_; }
     std::string plan() const;
+    /// The phases a step of stage s runs, in order (what step() runs and plan() prints).
+    std::vector<StepPhase> step_phases(int s) const;
     const std::vector<std::string>& plugin_names(PluginKind k) const;
     std::size_t count(Kind k) const;
     std::size_t bytes() const;
@@ -195,6 +220,11 @@ class Engine {
     void second_order_stress();
     template <class Shape>
     void second_order_rates();
+    std::vector<StepPhase> phases_for(bool viscous) const;
+    void run_phase(StepPhase p, double until);
+    std::string describe_phase(StepPhase p, int s) const;
+    std::vector<StepPhase> phases_;  ///< of the current stage (begin_stage)
+    void dispatch_correction();
     void dispatch_forces();
     void dispatch_rates();
     void compute_artificial_stress();
