@@ -1,3 +1,6 @@
+// The engine's step: the phase list (step_phases), the pair loops that compose the SPH terms of
+// seisph/sph_terms.hpp, the constitutive update, the integrator and the run loop. Set-up is in
+// engine_setup.cpp, checkpoint state in engine_state.cpp, the plan in engine_plan.cpp.
 #include "seisph/engine.hpp"
 
 #include <omp.h>
@@ -5,19 +8,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
-#include <iomanip>
 #include <limits>
-#include <map>
-#include <random>
-#include <set>
+#include <numbers>
 #include <sstream>
 
 #include "engine_internal.hpp"
 #include "seisph/errors.hpp"
-#include "seisph/geometry.hpp"
 #include "seisph/motion.hpp"
-#include "seisph/registry.hpp"
 #include "seisph/sph_terms.hpp"
 #include "seisph/tensor.hpp"
 
