@@ -3,10 +3,13 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <sstream>
 
 #include "../test_util.hpp"
 #include "seisph/engine.hpp"
+#include "seisph/errors.hpp"
 #include "seisph/registry.hpp"
 
 using namespace seisph;
@@ -103,4 +106,89 @@ TEST_CASE("without a boundary declaring eq. 11 the engine applies none") {
     const auto ph = e.step_phases(0);
     CHECK(!has(ph, StepPhase::boundaries_post));  // rigid_wall does not move: no such phase
     CHECK(has(ph, StepPhase::boundaries_pre));
+}
+
+namespace {
+
+// A base boundary registered from the test (no library): one row of particles under the block
+// of tests/data/tiny.toml, with eq. 11's fields registered; `mode` says what it declares:
+// "none" (fields, no declaration), "eq11" (declared), "bad" (declared without a normal field).
+class TestBase final : public Boundary {
+  public:
+    explicit TestBase(const ParamValues& p) : mode_(p.string("mode")) {}
+    unsigned phases() const override { return 0; }
+    void bind(ParticleStore& ps) override {
+        beta_ = ps.add_field(field::beta_max, 1);
+        depth_ = ps.add_field(field::wall_distance, 1);
+        if (mode_ != "bad") normal_ = ps.add_field(field::normal, kDim);
+    }
+    void generate(ParticleStore& ps, const SceneInfo& scene, std::uint16_t group) override {
+        for (int k = -2; k <= 11; ++k) {
+            const std::size_t i =
+                add_boundary_particle(ps, Kind::fixity, group,
+                                      Vec{(k + 0.5) * scene.dx, -0.5 * scene.dx}, 2000.0, scene.dx);
+            ps.data(beta_)[i] = 1.5, ps.data(depth_)[i] = 0.5 * scene.dx;
+            if (normal_ >= 0) ps.data(normal_, 1)[i] = 1.0;
+        }
+    }
+    PairModifier pair_modifier() const override {
+        PairModifier m;
+        if (mode_ == "none") return m;
+        m.type = PairModifier::Type::eq11_virtual_velocity;
+        m.beta_max = beta_, m.wall_distance = depth_, m.normal = normal_;
+        return m;
+    }
+
+  private:
+    std::string mode_;
+    FieldId beta_ = -1, depth_ = -1, normal_ = -1;
+};
+
+Case tiny_on_test_base(Registry& r, const std::string& mode) {
+    test::use_build_plugins(r);
+    if (!r.has("test_base"))
+        r.add_boundary("test_base", "a test's base declaring eq. 11 or not",
+                       {string_param("mode", std::string("none"), {"none", "eq11", "bad"},
+                                     "what pair modifier it declares")},
+                       [](const ParamValues& p) { return std::make_unique<TestBase>(p); });
+    return load_case(test::source_dir() / "tests/data/tiny.toml",
+                     {{"boundaries.box.type", "test_base"}, {"boundaries.box.mode", mode}}, r);
+}
+
+}  // namespace
+
+TEST_CASE("eq. 11 acts where a boundary declares it, not where its fields merely exist") {
+    std::vector<double> L[2];
+    for (const std::string mode : {"none", "eq11"}) {
+        Registry r;
+        const Case c = tiny_on_test_base(r, mode);
+        Engine e(c, r);
+        const std::string plan = e.plan();
+        INFO(mode << "\n" << plan);
+        CHECK(e.particles().find(field::beta_max) >= 0);  // the fields are there in both
+        if (mode == "none")
+            CHECK(plan.find("eq. 11 boundary velocity off") != std::string::npos);
+        else
+            CHECK(plan.find("eq. 11 boundary velocity on (declared by box (test_base))") !=
+                  std::string::npos);
+        e.begin_stage(0);
+        for (int k = 0; k < 3; ++k) e.step();  // gravity: the soil moves against the base
+        const ParticleStore& ps = e.particles();
+        const FieldId fl = ps.require(field::velgrad);
+        for (std::size_t i = 0; i < ps.owned(); ++i)
+            if (ps.kind[i] == Kind::soil) L[mode == "eq11"].push_back(ps.data(fl, 3)[i]);
+    }
+    REQUIRE(L[0].size() == L[1].size());
+    double most = 0;
+    for (std::size_t k = 0; k < L[0].size(); ++k)
+        most = std::max(most, std::abs(L[1][k] - L[0][k]));
+    MESSAGE("largest change of L_yy from eq. 11 after 3 steps: " << most << " 1/s");
+    CHECK(most > 0.0);  // beta scales the soil-base pairs' velocity difference
+}
+
+TEST_CASE("a boundary declaring eq. 11 without its fields is a plugin error") {
+    Registry r;
+    const Case c = tiny_on_test_base(r, "bad");
+    CHECK_THROWS_WITH_AS(Engine(c, r), doctest::Contains("declares the eq. 11 pair modifier"),
+                         PluginError);
 }
