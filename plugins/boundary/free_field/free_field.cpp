@@ -393,11 +393,16 @@ class FreeField final : public Boundary {
                 sxx_ext -= sgn * c.rho * std::sqrt(c.M / c.rho) * dvx;
                 sxy_ext -= sgn * c.rho * std::sqrt(c.G / c.rho) * dvy;
             }
-            // no_tension: the free field cannot pull the soil, nor shear it beyond the column's
-            // strength; the normal traction is capped at zero (the soil separates from the
-            // free field, as a tension crack would open) and the shear traction at the
-            // column's |tau| cap (mohr_coulomb_shear columns only).
-            if (no_tension_) {
+            // no_tension (soils with a strength envelope): the free field cannot pull the soil,
+            // nor shear it beyond the column's strength. Where the slope moves away from a side
+            // faster than the free field (a sliding mass that reaches it, a crest pulled
+            // downslope), the dashpot alone would hold the soil there in tension, and SPH soil
+            // in tension opens and clumps (the dx = 0.05 m slope blew up so, in the top metre
+            // beside its right side). The normal traction is capped at zero (the soil
+            // separates from the free field, as a tension crack would open) and, for the
+            // mohr_coulomb_shear columns, the shear traction at their |tau| cap. An elastic
+            // soil carries tension by definition and is left alone.
+            if (no_tension_ && (c.dp || !c.tau_max.empty())) {
                 sxx_ext = std::min(sxx_ext, 0.0);
                 if (!c.tau_max.empty()) {
                     const double cap = Column::at_cells(c.tau_max, s);
@@ -439,9 +444,10 @@ SEISPH_PLUGIN(registry) {
                           "sides to build"),
             bool_param("dashpots", true,
                        "viscous dashpots on the difference between soil and free-field motion"),
-            bool_param("no_tension", false,
-                       "the side cannot pull the soil: its normal traction is capped at zero (and "
-                       "the shear traction of mohr_coulomb_shear columns at their cap)"),
+            bool_param("no_tension", true,
+                       "a side cannot pull a soil that has a strength envelope: its normal "
+                       "traction is capped at zero (and the shear traction of mohr_coulomb_shear "
+                       "columns at their cap); no effect on elastic soil"),
             real_param("k0", "-", 0.0,
                        "lateral earth pressure coefficient of the free field (0 = nu/(1-nu))")
                 .range(0, 10),
