@@ -308,6 +308,15 @@ int cmd_run(const std::vector<std::string>& args) {
     RunEnd end;
     try {
         end = engine.run(observer, control);
+    } catch (const DomainExitError& e) {
+        // Soil that left [domain] at a plausible speed: the state is sound (every step passed
+        // the health checks), only the model's ground ended. Write it as it is, under a status
+        // of its own.
+        writer.finish(engine, "left_domain", e.what(), engine.time());
+        std::cerr << "seisph: soil left the domain: " << e.what() << "\n"
+                  << "seisph: the state at t = " << engine.time() << " s is in " << dir.string()
+                  << " (summary.json status \"left_domain\"; exit " << kExitNumerical << ")\n";
+        return kExitNumerical;
     } catch (const NumericalError& e) {
         // The state at the failure is the blow-up itself (velocities of 1e6 m/s, particles far
         // outside): metrics from it would be garbage. Write the last state that passed the health

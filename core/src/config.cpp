@@ -1033,7 +1033,7 @@ Case parse_case(const std::string& text, const std::string& source,
         r.finish();
     }
 
-    // domain: a particle leaving it is a numerical failure
+    // domain: soil leaving it ends the run (status left_domain, or unstable in a blow-up)
     {
         auto r = top.table("domain");
         Vec lo, hi;

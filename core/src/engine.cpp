@@ -154,7 +154,67 @@ Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry
     search_ = std::make_unique<NeighbourSearch>(2.0 * h_, case_.skin_factor * h_);
     if (case_.initial.stress == "k0") init_stress_k0();
     rebuild_neighbours();
+    check_body_thickness();
     check_boundary_clearance();
+}
+
+// A body one particle thick (a plate of one row, a line of particles) has no kernel support
+// across itself: its stress divergence has nothing to balance against and it blows up in the
+// first steps (issue 20 item 10). At each particle, the second moment of the offsets to the
+// same body's particles within 2h; on a line its smaller eigenvalue vanishes. A body is one
+// particle thick when that is so at every one of its particles (below a tenth of the larger
+// eigenvalue; two rows give a quarter, the full lattice one).
+void Engine::check_body_thickness() const {
+    constexpr double kFlat = 0.1;
+    const std::size_t nb = case_.bodies.size(), n = ps_.owned();
+    std::vector<double> best(nb, 0.0);
+    std::vector<std::size_t> count(nb, 0);
+    const double* x[kDim];
+    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
+    const double r2max = 4.0 * h_ * h_;
+    const NeighbourList& nl = search_->list();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (ps_.kind[i] != Kind::soil || ps_.group[i] >= nb) continue;
+        const std::size_t b = ps_.group[i];
+        ++count[b];
+        if (best[b] >= kFlat) continue;
+        double m[kDim][kDim] = {};
+        for (const std::uint32_t j : nl.of(i)) {
+            if (j == i || ps_.kind[j] != Kind::soil || ps_.group[j] != b) continue;
+            double r[kDim], r2 = 0;
+            for (int d = 0; d < kDim; ++d) r[d] = x[d][j] - x[d][i], r2 += r[d] * r[d];
+            if (r2 >= r2max) continue;
+            for (int a = 0; a < kDim; ++a)
+                for (int c = 0; c < kDim; ++c) m[a][c] += r[a] * r[c];
+        }
+        // smallest over largest eigenvalue of the symmetric moment (2D closed form; in 3D the
+        // smallest diagonal entry of the x-z plane stands in for it)
+        double ratio = 0;
+        if constexpr (kDim == 2) {
+            const double tr = m[0][0] + m[1][1], det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+            const double lmax = 0.5 * tr + disc, lmin = 0.5 * tr - disc;
+            ratio = lmax > 0 ? lmin / lmax : 0;
+        } else {
+            const double lmax = std::max(m[0][0], m[kDim - 1][kDim - 1]);
+            ratio = lmax > 0 ? std::min(m[0][0], m[kDim - 1][kDim - 1]) / lmax : 0;
+        }
+        best[b] = std::max(best[b], ratio);
+    }
+    for (std::size_t b = 0; b < nb; ++b) {
+        if (count[b] == 0 || best[b] >= kFlat) continue;
+        const BodyInfo& info = bodies_[b];
+        std::ostringstream os;
+        os.precision(4);
+        os << "bodies." << case_.bodies[b].name << " is one particle thick at "
+           << "discretisation.spacing = " << case_.dx << " m (" << count[b]
+           << " particles in one row, spanning (" << info.lo[0] << ", " << info.lo[kDim - 1]
+           << ") to (" << info.hi[0] << ", " << info.hi[kDim - 1]
+           << ")): the SPH kernel needs neighbours across a body, at least two particles "
+              "(2 dx = "
+           << 2 * case_.dx << " m) through it; make the body thicker or the spacing smaller";
+        throw InputError(os.str());
+    }
 }
 
 Engine::~Engine() = default;
@@ -1496,6 +1556,7 @@ void Engine::drift() {
             bool out = false;
             for (int d = 0; d < kDim; ++d)
                 v2 += v[d][i] * v[d][i], out = out || x[d][i] < lo[d] || x[d][i] > hi[d];
+            if (out && std::sqrt(v2) <= c_max_) throw domain_exit(i);
             if (out || std::sqrt(v2) > 10.0 * c_max_) {
                 std::ostringstream os;
                 os << (out ? "particle left the domain" : "velocity blow-up (|v| > 10 c_p)")
@@ -1506,6 +1567,70 @@ void Engine::drift() {
             }
         }
     }
+}
+
+// Soil leaving [domain] at no more than the P-wave speed is not a blow-up (that flings particles
+// out at many times c_p): it is soil that went where the model has no ground, e.g. off the end
+// of a floor. Say which body, where, past which side, and the boundary nearest to it.
+DomainExitError Engine::domain_exit(std::size_t i) const {
+    const std::size_t nb = case_.bodies.size();
+    const double* x[kDim];
+    const double* v[kDim];
+    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d), v[d] = ps_.data(f_vel_, d);
+    const double* x0[kDim];
+    for (int d = 0; d < kDim; ++d) x0[d] = ps_.data(f_pos0_, d);
+    const Vec lo = case_.domain_lo, hi = case_.domain_hi;
+    static const char* const kLow[] = {"left", kDim == 2 ? "bottom" : "front", "bottom"};
+    static const char* const kHigh[] = {"right", kDim == 2 ? "top" : "back", "top"};
+    std::ostringstream os;
+    os.precision(6);
+    const std::size_t g = ps_.group[i];
+    const std::string owner = g < nb ? "bodies." + case_.bodies[g].name
+                                     : g - nb < boundaries_.size()
+                                           ? "boundaries." + boundaries_[g - nb].name
+                                           : std::string("a soil particle");
+    double v2 = 0;
+    for (int d = 0; d < kDim; ++d) v2 += v[d][i] * v[d][i];
+    os << "soil of " << owner << " left the domain at t = " << t_ << " s, step " << stats_.steps
+       << ": particle " << ps_.id[i] << " (from (" << x0[0][i] << ", " << x0[kDim - 1][i]
+       << ")) at (" << x[0][i] << ", " << x[kDim - 1][i] << "), |v| = " << std::sqrt(v2)
+       << " m/s, past the domain's ";
+    bool first = true;
+    for (int d = 0; d < kDim; ++d) {
+        const bool below = x[d][i] < lo[d], above = x[d][i] > hi[d];
+        if (!below && !above) continue;
+        os << (first ? "" : " and ") << (below ? kLow[d] : kHigh[d]) << " side ("
+           << (below ? "domain.min[" : "domain.max[") << d << "] = " << (below ? lo[d] : hi[d])
+           << " m)";
+        first = false;
+    }
+    // The boundary nearest to where it left, with its extent: soil falls off its end.
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t best_k = boundaries_.size();
+    std::vector<Vec> blo(boundaries_.size()), bhi(boundaries_.size());
+    for (auto& b : blo) b.fill(std::numeric_limits<double>::infinity());
+    for (auto& b : bhi) b.fill(-std::numeric_limits<double>::infinity());
+    for (std::size_t j = 0; j < ps_.size(); ++j) {
+        if (is_dynamic(ps_.kind[j]) || ps_.group[j] < nb || ps_.group[j] - nb >= boundaries_.size())
+            continue;
+        const std::size_t k = ps_.group[j] - nb;
+        double r2 = 0;
+        for (int d = 0; d < kDim; ++d) {
+            r2 += (x[d][j] - x[d][i]) * (x[d][j] - x[d][i]);
+            blo[k][d] = std::min(blo[k][d], x[d][j]);
+            bhi[k][d] = std::max(bhi[k][d], x[d][j]);
+        }
+        if (r2 < best) best = r2, best_k = k;
+    }
+    if (best_k < boundaries_.size()) {
+        const BoundaryInstance& b = boundaries_[best_k];
+        os << "; the nearest boundary, boundaries." << b.name << " (" << b.type
+           << "), spans x = [" << blo[best_k][0] << ", " << bhi[best_k][0] << "] m, y = ["
+           << blo[best_k][kDim - 1] << ", " << bhi[best_k][kDim - 1] << "] m";
+    }
+    os << " (soil that leaves the model's ground, not a blow-up: extend the boundary or "
+          "[domain], or shorten the run)";
+    return DomainExitError(os.str());
 }
 
 void Engine::check_state() {

@@ -9,6 +9,7 @@ namespace seisph {
 
 InputError::~InputError() = default;
 NumericalError::~NumericalError() = default;
+DomainExitError::~DomainExitError() = default;
 PluginError::~PluginError() = default;
 
 const char* kind_name(Kind k) {

@@ -2397,7 +2397,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     }
     write_file_atomic(dir / "report.md", md.str());
 
-    int failed = 0, unstable = 0, ok_n = 0, not_run = 0;
+    int failed = 0, unstable = 0, left = 0, ok_n = 0, not_run = 0;
     if (run_status.empty())
         for (const auto& r : rows) run_status.push_back(r.status);
     for (const auto& st : run_status) {
@@ -2409,17 +2409,19 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             ++not_run;
             continue;
         }
-        (st == "unstable" ? unstable : failed)++;
+        (st == "unstable" ? unstable : st == "left_domain" ? left : failed)++;
     }
     if (!opt.quiet)
         std::cerr << "seisph sweep: " << s.name << ": " << ok_n << " ok, " << unstable
-                  << " unstable, " << failed << " failed"
+                  << " unstable, "
+                  << (left ? std::to_string(left) + " left the domain, " : std::string()) << failed
+                  << " failed"
                   << (not_run ? ", " + std::to_string(not_run) + " not run" : std::string())
                   << (s.convergence ? " (runs of all levels)" : "") << "; "
                   << (dir / "study.csv").string() << ", " << (dir / "report.md").string() << "\n";
     std::cout << "results: " << (dir / "study.csv").string() << "\n";
     if (failed > 0 || spawn_failed) return kExitOther;
-    return unstable > 0 ? kExitNumerical : kExitOk;
+    return unstable + left > 0 ? kExitNumerical : kExitOk;
 }
 
 }  // namespace seisph

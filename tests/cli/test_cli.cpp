@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -334,6 +335,31 @@ TEST_CASE("a body outside [domain] is bad input for check and run alike, naming 
     const Result edge = seisph_cli("check " + f + " --set domain.min=[0.0,-1.0]");
     INFO(edge.output);
     CHECK(edge.code == 0);
+}
+
+// Issue 20 item 10: soil that leaves [domain] at a plausible speed (off the end of a floor) was
+// "numerical failure: particle left the domain", status "unstable", and the files held a state
+// from long before. It is reported as what it is: which body, where, past which side, the
+// nearest boundary; status "left_domain" (exit 3) and the state where it left.
+TEST_CASE("soil leaving the domain is reported as left_domain, naming the body and the side") {
+    const std::string f = (test::source_dir() / "tests/data/left_domain.toml").string();
+    const fs::path out = test::temp_dir("left-domain") / "run";
+    const Result r = seisph_cli("run " + f + " --quiet --threads 1 --out " + out.string());
+    INFO(r.output);
+    CHECK(r.code == 3);
+    CHECK(r.output.find("soil left the domain: soil of bodies.block left the domain at t = ") !=
+          std::string::npos);
+    CHECK(r.output.find("past the domain's right side (domain.max[0] = 1.6 m)") !=
+          std::string::npos);
+    CHECK(r.output.find("the nearest boundary, boundaries.floor (rigid_wall)") !=
+          std::string::npos);
+    CHECK(r.output.find("numerical failure") == std::string::npos);
+    const std::string summary = test::read_file(out / "summary.json");
+    CHECK(summary.find("\"status\": \"left_domain\"") != std::string::npos);
+    // the state written is the one where it left (about t = 0.16 s), not an earlier copy
+    const auto at = summary.find("\"state_time_s\": ");
+    REQUIRE(at != std::string::npos);
+    CHECK(std::strtod(summary.c_str() + at + 16, nullptr) > 0.15);
 }
 
 // A failed verification printed FAIL and exited 0: nothing for a script or CI to gate on.

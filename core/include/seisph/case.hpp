@@ -186,7 +186,7 @@ struct Case {
     double cfl = 0.2;         ///< dt <= cfl * h / (c + |v|max)
     double force_cfl = 0.25;  ///< dt <= force_cfl * sqrt(h / |a|max)
     std::optional<double> fixed_dt;
-    Vec domain_lo{}, domain_hi{};  ///< a particle leaving this box is a numerical failure
+    Vec domain_lo{}, domain_hi{};  ///< soil leaving this box ends the run (left_domain)
 
     std::vector<MaterialCase> materials;
     std::vector<BodyCase> bodies;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "seisph/case.hpp"
+#include "seisph/errors.hpp"
 #include "seisph/neighbours.hpp"
 #include "seisph/particles.hpp"
 #include "seisph/plugin.hpp"
@@ -267,6 +268,8 @@ class Engine {
     std::vector<BoundaryInstance> boundaries_;
     std::vector<std::string> warnings_;
     void check_boundary_clearance();
+    void check_body_thickness() const;
+    DomainExitError domain_exit(std::size_t i) const;
     std::vector<std::uint32_t> monitor_index_;  // current index of each monitor_ids_ entry
     std::vector<std::uint32_t> monitor_ids_;
     std::vector<BodyInfo> bodies_;

@@ -27,6 +27,15 @@ class SEISPH_CORE_API NumericalError : public std::runtime_error {
     ~NumericalError() override;
 };
 
+/// Soil left [domain] at a plausible speed (not a blow-up): a geometry outcome, e.g. soil
+/// falling off the end of a floor, reported with which body, where and past which side
+/// (issue 20 item 10). Exit 3 like other numerical failures, summary.json status "left_domain".
+class SEISPH_CORE_API DomainExitError : public NumericalError {
+  public:
+    using NumericalError::NumericalError;
+    ~DomainExitError() override;
+};
+
 /// A plugin failed to load or threw. Reported as bad input (exit 2) when it happens while
 /// the case is being set up, since the user can fix it by changing the case or the path.
 class SEISPH_CORE_API PluginError : public InputError {
