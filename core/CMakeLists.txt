@@ -10,6 +10,7 @@ add_library(seisph-core SHARED
   src/json.cpp
   src/kernel.cpp
   src/limit_equilibrium.cpp
+  src/memory.cpp
   src/motion.cpp
   src/neighbours.cpp
   src/newmark.cpp

@@ -4,6 +4,7 @@
 
 #include <boost/program_options.hpp>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,5 +75,13 @@ inline constexpr double kMaxPlannedSteps = 1e9;
 /// The planned step count and a wall-time estimate of a case, one line; refuses (InputError,
 /// naming the keys that set the step) more than kMaxPlannedSteps unless allow_long.
 std::string run_length(const Engine& e, bool allow_long);
+
+/// What the process was doing, for the message when memory runs out (std::bad_alloc): e.g.
+/// "building case X (about 1.2 GiB estimated)". main() names it.
+void set_oom_context(std::string what);
+const std::string& oom_context();
+
+/// --max-memory SIZE of run and check: nullopt when not given.
+std::optional<double> max_memory_option(const std::string& text);
 
 }  // namespace seisph::cli

@@ -11,6 +11,7 @@
 #include "seisph/case.hpp"
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/memory.hpp"
 #include "seisph/output.hpp"
 #include "seisph/post.hpp"
 #include "seisph/registry.hpp"
@@ -27,11 +28,13 @@ struct Common {
 int cmd_check(const std::vector<std::string>& args) {
     Common c;
     bool allow_long = false;
+    std::string max_memory;
     po::options_description opts("check");
     opts.add_options()("case", po::value(&c.case_file)->required(), "case file")(
         "set", po::value(&c.sets)->composing(), "override")(
         "plugin-path", po::value(&c.plugin_paths)->composing(), "plugin directory")(
-        "allow-long", po::bool_switch(&allow_long), "accept a case that plans more than 1e9 steps");
+        "allow-long", po::bool_switch(&allow_long), "accept a case that plans more than 1e9 steps")(
+        "max-memory", po::value(&max_memory), "refuse a case estimated above SIZE (e.g. 4G)");
     po::positional_options_description pos;
     pos.add("case", 1);
     parse(args, opts, pos);
@@ -39,10 +42,16 @@ int cmd_check(const std::vector<std::string>& args) {
     registry.set_search_path({c.plugin_paths.begin(), c.plugin_paths.end()});
     const Case cs = load_case(c.case_file, parse_overrides(c.sets), registry);
     for (const auto& w : cs.warnings) std::cerr << "seisph: warning: " << w << "\n";
+    // The particle count and memory from the lattice: a case that does not fit is refused
+    // before a particle is allocated (the engine below builds them for the geometry checks).
+    const std::string memory = check_memory(cs, max_memory_option(max_memory));
+    set_oom_context("building case " + cs.name + " (estimated at " +
+                    format_bytes(estimate_memory(cs).bytes) + ")");
     Engine engine(cs, registry);
     for (const auto& w : engine.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     const std::string length = run_length(engine, allow_long);
-    std::cout << cs.resolved_toml << "\n# step plan\n" << engine.plan() << length << "\n";
+    std::cout << cs.resolved_toml << "\n# step plan\n"
+              << engine.plan() << length << "\n# " << memory << "\n";
     // Limit equilibrium of a slope case: an independent factor of safety before running SPH.
     const SlopeLimitEquilibrium le = slope_limit_equilibrium(cs);
     std::cout << "# limit equilibrium (Bishop simplified, critical circle by grid search)\n";

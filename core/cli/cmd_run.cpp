@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <optional>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/json.hpp"
+#include "seisph/memory.hpp"
 #include "seisph/output.hpp"
 #include "seisph/registry.hpp"
 
@@ -149,7 +151,8 @@ int cmd_run(const std::vector<std::string>& args) {
     std::string out, resume;
     int threads = 0;
     bool quiet = false, force = false, verify = false, allow_long = false;
-    std::size_t stop_after = 0, crash_after = 0;
+    std::size_t stop_after = 0, crash_after = 0, oom_after = 0;
+    std::string max_memory;
     po::options_description opts("run");
     opts.add_options()("case", po::value(&c.case_file), "case file")(
         "out", po::value(&out), "output directory (default runs/<case name>)")(
@@ -163,6 +166,10 @@ int cmd_run(const std::vector<std::string>& args) {
         "verify", po::bool_switch(&verify),
         "exit 4 when the case's [verification] fails or cannot be evaluated")(
         "allow-long", po::bool_switch(&allow_long), "run a case that plans more than 1e9 steps")(
+        "max-memory", po::value(&max_memory),
+        "refuse a case estimated above SIZE (e.g. 4G; default: what the machine has free)")(
+        "oom-after-steps", po::value(&oom_after),
+        "testing: throw std::bad_alloc after N steps in all")(
         "stop-after-steps", po::value(&stop_after),
         "testing: act as interrupted after N steps in all")(
         "crash-after-steps", po::value(&crash_after),
@@ -218,6 +225,10 @@ int cmd_run(const std::vector<std::string>& args) {
                 "; a resume may change only the end time (the last stage's duration), [output] and "
                 "[post]; start a new run for other changes");
     }
+    // The memory the case needs, from its lattice, before a particle is allocated.
+    const std::string memory = check_memory(cs, max_memory_option(max_memory));
+    const std::string estimate = format_bytes(estimate_memory(cs).bytes);
+    set_oom_context("building case " + cs.name + " (estimated at " + estimate + ")");
     Engine engine(cs, registry);  // all validation happens before anything is written
     for (const auto& w : engine.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     const std::string length = run_length(engine, allow_long);
@@ -294,7 +305,7 @@ int cmd_run(const std::vector<std::string>& args) {
         if (ck)
             std::cerr << " (resumed at t = " << engine.time() << " s, step " << engine.stats().steps
                       << ")";
-        std::cerr << "\nseisph: " << length << "\n";
+        std::cerr << "\nseisph: " << length << "\nseisph: " << memory << "\n";
     }
     RunWriter writer(dir, isatty(STDERR_FILENO) != 0, quiet);
     CheckpointingWriter observer(writer, dir / "checkpoint.bin", cs, ck ? &ck->writer : nullptr);
@@ -305,6 +316,12 @@ int cmd_run(const std::vector<std::string>& args) {
         control.after_step = [crash_after](const Engine& e) {
             if (e.stats().steps >= crash_after) std::_Exit(99);
         };
+    if (oom_after > 0)
+        control.after_step = [oom_after](const Engine& e) {
+            if (e.stats().steps >= oom_after) throw std::bad_alloc();
+        };
+    set_oom_context("running case " + cs.name + " (" + std::to_string(engine.particles().size()) +
+                    " particles, estimated at " + estimate + ")");
     RunEnd end;
     try {
         end = engine.run(observer, control);
@@ -380,7 +397,7 @@ int cmd_run(const std::vector<std::string>& args) {
 }  // namespace
 SEISPH_COMMAND("run", 10,
                "run CASE.toml [--out DIR] [--set KEY=VALUE]... [--threads N] [--plugin-path "
-               "DIR]... [--quiet] [--force] [--verify]\n"
+               "DIR]... [--quiet] [--force] [--verify] [--max-memory SIZE]\n"
                "run --resume RUN_DIR [CASE.toml] [--set KEY=VALUE]...   (continue from "
                "RUN_DIR/checkpoint.bin)",
                cmd_run);

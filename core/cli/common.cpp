@@ -17,8 +17,28 @@
 #include "cli.hpp"
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/memory.hpp"
 
 namespace seisph::cli {
+
+namespace {
+std::string& oom_context_ref() {
+    static std::string s;
+    return s;
+}
+}  // namespace
+
+void set_oom_context(std::string what) {
+    oom_context_ref() = std::move(what);
+}
+const std::string& oom_context() {
+    return oom_context_ref();
+}
+
+std::optional<double> max_memory_option(const std::string& text) {
+    if (text.empty()) return std::nullopt;
+    return parse_memory_size(text, "--max-memory");
+}
 
 std::vector<Command>& commands() {
     static std::vector<Command> list;

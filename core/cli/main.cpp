@@ -1,9 +1,12 @@
 // seisph command line: dispatches to the commands registered by cmd_*.cpp (DESIGN.md section 4).
 #include <algorithm>
 #include <iostream>
+#include <new>
 
 #include "cli.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/memory.hpp"
+#include "seisph/output.hpp"
 #include "seisph/params.hpp"
 #include "seisph/plugin.hpp"
 
@@ -44,6 +47,16 @@ int main(int argc, char** argv) {
     } catch (const NumericalError& e) {
         std::cerr << "seisph: numerical failure: " << e.what() << "\n";
         return kExitNumerical;
+    } catch (const std::bad_alloc&) {
+        // Out of memory anywhere: say so, and what was being done, not a bare "std::bad_alloc".
+        const std::string& what = cli::oom_context();
+        std::cerr << "seisph: error: out of memory (std::bad_alloc) in seisph " << cmd
+                  << (what.empty() ? std::string() : " while " + what)
+                  << ": the process could not get more memory (peak resident "
+                  << format_bytes(static_cast<double>(peak_rss_bytes())) << "; now available "
+                  << format_bytes(available_memory().bytes) << ", " << available_memory().source
+                  << "); reduce the case (a larger discretisation.spacing) or free memory\n";
+        return kExitOther;
     } catch (const std::exception& e) {
         std::cerr << "seisph: error: " << e.what() << "\n";
         return kExitOther;

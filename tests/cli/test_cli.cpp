@@ -362,6 +362,66 @@ TEST_CASE("soil leaving the domain is reported as left_domain, naming the body a
     CHECK(std::strtod(summary.c_str() + at + 16, nullptr) > 0.15);
 }
 
+// Issue 20 item 6: no memory check below the 1e9-point limit; `check` grew to the case's size
+// and `run` under a limit died with a bare "std::bad_alloc". The estimate from the lattice is
+// printed by check and run, and a case above what is available (or --max-memory) is refused
+// with exit 2 before a particle is allocated (the catalogue's memory_estimate_too_large).
+TEST_CASE("a case above the memory available is refused from its estimate, before allocating") {
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    const Result ok = seisph_cli("check " + tiny);
+    INFO(ok.output);
+    CHECK(ok.code == 0);
+    CHECK(ok.output.find("# memory: about ") != std::string::npos);
+    CHECK(ok.output.find("(50 soil + ") != std::string::npos);
+    // 5e7 particles (about 96 GiB): refused at once by check, which allocates nothing
+    const Result big =
+        seisph_cli("check " + tiny + " --set discretisation.spacing=0.0001 --max-memory 64G");
+    INFO(big.output);
+    CHECK(big.code == 2);
+    CHECK(big.output.find("case tiny needs about 95.") != std::string::npos);
+    CHECK(big.output.find("(5e+07 soil + ") != std::string::npos);
+    CHECK(big.output.find("GiB available (") != std::string::npos);
+    CHECK(big.output.find("case is valid") == std::string::npos);
+    // --max-memory below the estimate (tiny: about 64.5 MiB, the process's floor included)
+    const Result lim = seisph_cli("check " + tiny + " --max-memory 10M");
+    INFO(lim.output);
+    CHECK(lim.code == 2);
+    CHECK(lim.output.find("more than the 10 MiB available (--max-memory)") != std::string::npos);
+    const Result bad = seisph_cli("check " + tiny + " --max-memory 4Q");
+    CHECK(bad.code == 2);
+    CHECK(bad.output.find("--max-memory = \"4Q\": expected a size in bytes") != std::string::npos);
+    // ulimit -v is a limit too (not under AddressSanitizer, which maps terabytes of shadow)
+    if (!std::getenv("ASAN_OPTIONS")) {
+        const fs::path out = test::temp_dir("ulimit") / "run";
+        const std::string cmd = "ulimit -v 400000; " + std::string(SEISPH_EXE) + " run " + tiny +
+                                " --set discretisation.spacing=0.001 --quiet --out " +
+                                out.string() + " 2>&1";
+        FILE* p = popen(cmd.c_str(), "r");
+        REQUIRE(p);
+        std::string text;
+        std::array<char, 4096> buf{};
+        while (std::fgets(buf.data(), buf.size(), p)) text += buf.data();
+        const int status = pclose(p);
+        INFO(text);
+        CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
+        CHECK(text.find("ulimit -v (RLIMIT_AS)") != std::string::npos);
+        CHECK(text.find("std::bad_alloc") == std::string::npos);
+        CHECK(!fs::exists(out));
+    }
+}
+
+TEST_CASE("std::bad_alloc becomes a message naming what ran out and what was being done") {
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    const fs::path out = test::temp_dir("oom") / "run";
+    const Result r = seisph_cli("run " + tiny + " --quiet --out " + out.string() +
+                                " --oom-after-steps 3");
+    INFO(r.output);
+    CHECK(r.code == 1);
+    CHECK(r.output.find("error: out of memory (std::bad_alloc) in seisph run while running case "
+                        "tiny (128 particles, estimated at ") != std::string::npos);
+    CHECK(r.output.find("reduce the case") != std::string::npos);
+}
+
 // A failed verification printed FAIL and exited 0: nothing for a script or CI to gate on.
 TEST_CASE("run --verify exits 4 when the verification fails, 0 when it passes, 2 without one") {
     const std::string f = (test::source_dir() / "tests/data/verify_harmonic.toml").string();
