@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -893,31 +895,48 @@ struct Running {
     std::chrono::steady_clock::time_point start;
 };
 
-pid_t spawn_case(const SweepOptions& opt, const Study& s, const StudyCase& c, const fs::path& dir) {
-    std::vector<std::string> args = {"seisph",
-                                     "run",
-                                     s.base.string(),
-                                     "--out",
-                                     dir.string(),
-                                     "--threads",
-                                     std::to_string(opt.threads),
-                                     "--quiet",
-                                     "--force"};
+// A case runs as `seisph run BASE --out DIR --set ...`, or, when it was interrupted with a
+// checkpoint, as `seisph run --resume DIR` (its resolved.toml holds the overrides). Each case is
+// its own process group: a Ctrl-C at the terminal reaches the sweep only, which forwards it once
+// (the case's handler is one-shot: a second SIGINT would end it without its checkpoint).
+pid_t spawn_case(const SweepOptions& opt, const Study& s, const StudyCase& c, const fs::path& dir,
+                 bool resume) {
+    std::vector<std::string> args = {"seisph", "run"};
+    if (resume)
+        args.insert(args.end(), {"--resume", dir.string()});
+    else
+        args.insert(args.end(), {s.base.string(), "--out", dir.string()});
+    args.insert(args.end(), {"--threads", std::to_string(opt.threads), "--quiet"});
+    if (!resume) args.push_back("--force");
     for (const auto& p : opt.plugin_paths) args.insert(args.end(), {"--plugin-path", p});
-    for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o.key + "=" + o.value});
+    if (!resume)
+        for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o.key + "=" + o.value});
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     const std::string log = (dir.parent_path() / (c.name + ".log")).string();
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
     posix_spawn_file_actions_addclose(&fa, STDIN_FILENO);
     pid_t pid = -1;
     const std::string exe = opt.exe.string();
-    const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK |
+                                        POSIX_SPAWN_SETSIGDEF);
+    posix_spawnattr_setpgroup(&attr, 0);
+    sigset_t none, stop;
+    sigemptyset(&none);
+    posix_spawnattr_setsigmask(&attr, &none);
+    sigemptyset(&stop);
+    sigaddset(&stop, SIGINT);
+    sigaddset(&stop, SIGTERM);
+    posix_spawnattr_setsigdefault(&attr, &stop);
+    const int rc = posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), environ);
+    posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) return -1;
     return pid;
@@ -938,9 +957,17 @@ struct Row {
     double jibson = NAN, saygili_rathje = NAN, bray_travasarou = NAN;
     double in_d5_95 = NAN, in_tm = NAN, share_after = NAN;
     bool resumed = false;
+    bool started = false;  ///< run (or resumed from its checkpoint) by this sweep
     /// [convergence]: the headline metrics' estimates (metric column name -> estimate)
     std::map<std::string, ConvergenceEstimate> conv;
 };
+
+// SIGINT/SIGTERM during the runs: the sweep forwards it to its cases, waits for their
+// checkpoints, writes the study's tables and exits 128 + signal (issue 20 item 5).
+std::atomic<int> g_sweep_signal{0};
+extern "C" void on_sweep_signal(int sig) {
+    g_sweep_signal.store(sig);
+}
 
 std::string csv_number(double v) {
     if (!std::isfinite(v)) return "";
@@ -1638,15 +1665,23 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
 
     std::vector<Row> rows(s.cases.size());
     std::vector<std::size_t> todo;
+    std::vector<char> resume(s.cases.size(), 0);  // continue from the case's checkpoint
     for (std::size_t i = 0; i < s.cases.size(); ++i) {
         const fs::path cdir = dir / "cases" / s.cases[i].name;
         const auto sum = read_summary(cdir);
-        const bool ok = sum && sum->get("status") && sum->get("status")->string() &&
-                        *sum->get("status")->string() == "ok";
-        if (ok && read_text(cdir / "sweep_overrides.txt") == overrides_text(s.cases[i])) {
+        const std::string status = sum && sum->get("status") && sum->get("status")->string()
+                                       ? *sum->get("status")->string()
+                                       : std::string();
+        if (status == "ok" &&
+            read_text(cdir / "sweep_overrides.txt") == overrides_text(s.cases[i])) {
             rows[i].resumed = true;
             continue;
         }
+        // A case interrupted (a signal to the sweep, or to the case) with a checkpoint, started
+        // by a sweep with the same overrides: resumed from the checkpoint, not rerun from zero.
+        resume[i] = status == "interrupted" && fs::is_regular_file(cdir / "checkpoint.bin") &&
+                    fs::is_regular_file(cdir / "sweep_started.txt") &&
+                    read_text(cdir / "sweep_started.txt") == overrides_text(s.cases[i]);
         if (!opt.no_run) todo.push_back(i);
     }
     if (!opt.quiet) {
@@ -1654,6 +1689,12 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         for (const auto& r : rows) before += r.resumed;
         std::cerr << "seisph sweep: " << s.name << ": " << s.cases.size() << " cases ("
                   << todo.size() << " to run, " << before << " finished before"
+                  << [&] {
+                         std::size_t n = 0;
+                         for (const std::size_t i : todo) n += resume[i] != 0;
+                         return n ? ", " + std::to_string(n) + " resumed from their checkpoints"
+                                  : std::string();
+                     }()
                   << (opt.no_run
                           ? ", --no-run: " + std::to_string(s.cases.size() - before) + " not run"
                           : std::string())
@@ -1664,14 +1705,31 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     std::vector<Running> running;
     std::size_t next = 0, done = 0;
     bool spawn_failed = false;
-    while (next < todo.size() || !running.empty()) {
-        while (next < todo.size() && static_cast<int>(running.size()) < jobs) {
+    // SIGINT/SIGTERM: start nothing more, forward it to the running cases (each checkpoints
+    // and exits 130/143), wait for them, then write the tables as usual.
+    g_sweep_signal.store(0);
+    struct sigaction sa {}, old_int{}, old_term{};
+    sa.sa_handler = on_sweep_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+    while ((next < todo.size() && g_sweep_signal.load() == 0) || !running.empty()) {
+        while (next < todo.size() && static_cast<int>(running.size()) < jobs &&
+               g_sweep_signal.load() == 0) {
             const std::size_t i = todo[next++];
             const fs::path cdir = dir / "cases" / s.cases[i].name;
             fs::create_directories(cdir);
             fs::remove(cdir / "sweep_overrides.txt");
-            fs::remove(cdir / "summary.json");  // a result left from an earlier, failed try
-            const pid_t pid = spawn_case(opt, s, s.cases[i], cdir);
+            if (!resume[i])
+                fs::remove(cdir / "summary.json");  // a result left from an earlier, failed try
+            write_file_atomic(cdir / "sweep_started.txt", overrides_text(s.cases[i]));
+            if (resume[i] && !opt.quiet)
+                if (const auto sum = read_summary(cdir))
+                    std::cerr << "seisph sweep: " << s.cases[i].name
+                              << ": resuming from its checkpoint at t = "
+                              << fmt(sum->number_at("sim_time_s"), 6) << " s\n";
+            const pid_t pid = spawn_case(opt, s, s.cases[i], cdir, resume[i] != 0);
+            rows[i].started = true;
             if (pid < 0) {
                 rows[i].status = "not_started";
                 spawn_failed = true;
@@ -1682,8 +1740,21 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             running.push_back({pid, i, std::chrono::steady_clock::now()});
         }
         if (running.empty()) break;
+        if (const int sig = g_sweep_signal.load(); sig > 0) {
+            std::cerr << "seisph sweep: " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << ": stopping "
+                      << running.size()
+                      << " running case(s) at their next step (each writes its checkpoint), "
+                         "starting no more\n";
+            for (const auto& r : running) kill(r.pid, sig);
+            g_sweep_signal.store(-sig);  // forwarded; a second signal is forwarded again
+        }
         int wstatus = 0;
-        const pid_t pid = waitpid(-1, &wstatus, 0);
+        // Polled, so that a signal delivered to another thread is seen too.
+        const pid_t pid = waitpid(-1, &wstatus, WNOHANG);
+        if (pid == 0) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            continue;
+        }
         if (pid < 0) {
             if (errno == EINTR) continue;
             break;
@@ -1700,6 +1771,16 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         const fs::path cdir = dir / "cases" / s.cases[i].name;
         if (r.exit_code == 0)
             write_file_atomic(cdir / "sweep_overrides.txt", overrides_text(s.cases[i]));
+        if (r.exit_code == kExitBadInput && resume[i] && g_sweep_signal.load() == 0) {
+            // The checkpoint could not be resumed (another format, a changed base): run the
+            // case again from the start.
+            std::cerr << "seisph sweep: " << s.cases[i].name
+                      << ": its checkpoint could not be resumed (see its log); running it again "
+                         "from the start\n";
+            resume[i] = 0;
+            todo.push_back(i);
+            continue;
+        }
         ++done;
         if (!opt.quiet)
             std::cerr << "seisph sweep: [" << done << "/" << todo.size() << "] " << s.cases[i].name
@@ -1707,6 +1788,9 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                       << " s (log: " << (dir / "cases").string() << "/" << s.cases[i].name
                       << ".log)\n";
     }
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    const int stop_signal = std::abs(g_sweep_signal.load());
     bishop_thread.wait();
 
     // Collect the results.
@@ -1721,6 +1805,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         }
         if (r.status == "not_started") continue;
         if (opt.no_run && !r.resumed) continue;  // "not_run"
+        if (!r.resumed && !r.started) continue;  // not reached before a signal: "not_run"
         const auto sum = read_summary(cdir);
         if (!sum) {
             r.status = r.exit_code == 2 ? "bad_input" : "failed";
@@ -2397,7 +2482,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     }
     write_file_atomic(dir / "report.md", md.str());
 
-    int failed = 0, unstable = 0, left = 0, ok_n = 0, not_run = 0;
+    int failed = 0, unstable = 0, left = 0, ok_n = 0, not_run = 0, interrupted = 0;
     if (run_status.empty())
         for (const auto& r : rows) run_status.push_back(r.status);
     for (const auto& st : run_status) {
@@ -2405,8 +2490,12 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             ++ok_n;
             continue;
         }
-        if (opt.no_run && st == "not_run") {
+        if ((opt.no_run || stop_signal) && st == "not_run") {
             ++not_run;
+            continue;
+        }
+        if (st == "interrupted") {
+            ++interrupted;
             continue;
         }
         (st == "unstable" ? unstable : st == "left_domain" ? left : failed)++;
@@ -2416,10 +2505,20 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                   << " unstable, "
                   << (left ? std::to_string(left) + " left the domain, " : std::string()) << failed
                   << " failed"
+                  << (interrupted ? ", " + std::to_string(interrupted) + " interrupted"
+                                  : std::string())
                   << (not_run ? ", " + std::to_string(not_run) + " not run" : std::string())
                   << (s.convergence ? " (runs of all levels)" : "") << "; "
                   << (dir / "study.csv").string() << ", " << (dir / "report.md").string() << "\n";
     std::cout << "results: " << (dir / "study.csv").string() << "\n";
+    if (stop_signal) {
+        std::cerr << "seisph sweep: interrupted by " << (stop_signal == SIGTERM ? "SIGTERM" : "SIGINT")
+                  << ": " << interrupted << " case(s) stopped with a checkpoint, " << not_run
+                  << " not started; study.csv and report.md hold the cases so far; run the same "
+                     "command again to resume (interrupted cases continue from their "
+                     "checkpoints)\n";
+        return 128 + stop_signal;
+    }
     if (failed > 0 || spawn_failed) return kExitOther;
     return unstable + left > 0 ? kExitNumerical : kExitOk;
 }

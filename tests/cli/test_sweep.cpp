@@ -1,7 +1,14 @@
 // seisph sweep: the quick slope study end to end (structure and physics, not the paper's
 // numbers), resuming, a failed case in the table, and bad study files.
 #include <doctest/doctest.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <thread>
 
 #include <algorithm>
 #include <array>
@@ -167,7 +174,7 @@ TEST_CASE(
     REQUIRE(t.size() == 2);
     CHECK(t[0].at("case") == "roomy");
     CHECK(t[0].at("status") == "ok");
-    CHECK(t[1].at("status") == "unstable");
+    CHECK(t[1].at("status") == "left_domain");  // thrown out at 10 m/s, not a blow-up
     CHECK(t[1].at("exit_code") == "3");
     // the block (x in [0, 1] m, 0.5 m thick) thins below 0.25 m at its edge, x = 1 m
     CHECK(std::stod(t[0].at("front_at_thickness_m_0.25")) == doctest::Approx(1.0).epsilon(0.02));
@@ -734,4 +741,77 @@ TEST_CASE(
     for (const auto& row : t) CHECK(row.at("status") == "not_run");
     CHECK(t[0].count("max_displacement_m_err") == 1);
     CHECK(t[0].count("sliding_volume_m3_0.1_err") == 0);  // no run: no thresholds known yet
+}
+
+// Issue 20 item 5: SIGTERM (what timeout and batch schedulers send) orphaned the running cases
+// and Ctrl-C exited silently; a rerun started interrupted cases from zero. The sweep forwards
+// the signal, waits for the cases' checkpoints, writes study.csv and exits 143 with a message;
+// the rerun resumes the interrupted cases from their checkpoints.
+TEST_CASE("sweep: SIGTERM stops the running cases with checkpoints; the rerun resumes them") {
+    const fs::path dir = test::temp_dir("sweep-signal");
+    const fs::path study =
+        write(dir / "s.toml",
+              "[study]\nbase = \"" + (test::source_dir() / "tests/data/tiny.toml").string() +
+                  "\"\n[study.set]\n\"stages[0].duration\" = 20.0\n"
+                  "\"output.checkpoint_wall_s\" = 0.2\n\"output.snapshot_interval\" = 5.0\n"
+                  "[[axes]]\nname = \"e\"\nkey = \"materials.soil.young_modulus\"\n"
+                  "values = [1.0e7, 2.0e7, 3.0e7]\nlabels = [\"a\", \"b\", \"c\"]\n");
+    const fs::path out = dir / "out", log = dir / "sweep.log";
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        dup2(fd, STDOUT_FILENO);
+        dup2(fd, STDERR_FILENO);
+        execl(SEISPH_EXE, "seisph", "sweep", study.c_str(), "--jobs", "2", "--threads", "1",
+              "--out", out.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    // Both running cases have written a checkpoint: stop the sweep as a scheduler would.
+    for (int k = 0; k < 1200; ++k) {
+        if (fs::exists(out / "cases/a/checkpoint.bin") && fs::exists(out / "cases/b/checkpoint.bin"))
+            break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    REQUIRE(fs::exists(out / "cases/a/checkpoint.bin"));
+    REQUIRE(fs::exists(out / "cases/b/checkpoint.bin"));
+    kill(pid, SIGTERM);
+    int status = 0;
+    REQUIRE(waitpid(pid, &status, 0) == pid);
+    const std::string text = test::read_file(log);
+    INFO(text);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 143);
+    CHECK(text.find("seisph sweep: SIGTERM: stopping 2 running case(s)") != std::string::npos);
+    CHECK(text.find("interrupted by SIGTERM: 2 case(s) stopped with a checkpoint, 1 not started") !=
+          std::string::npos);
+    const Table t = read_csv(out / "study.csv");
+    REQUIRE(t.size() == 3);
+    CHECK(t[0].at("status") == "interrupted");
+    CHECK(t[0].at("exit_code") == "143");
+    CHECK(t[1].at("status") == "interrupted");
+    CHECK(t[2].at("status") == "not_run");
+    // No case runs on unsupervised: each one's lock on its directory is free.
+    for (const char* c : {"a", "b"}) {
+        const int fd = open((out / "cases" / c / ".seisph.lock").c_str(), O_RDWR);
+        REQUIRE(fd >= 0);
+        CHECK(flock(fd, LOCK_EX | LOCK_NB) == 0);
+        close(fd);
+        CHECK(test::read_file(out / "cases" / (std::string(c) + ".log"))
+                  .find("interrupted: SIGTERM at t = ") != std::string::npos);
+    }
+    // The rerun resumes a and b from their checkpoints (their logs go on) and runs c.
+    const Result again = sweep_cli(study.string() + " --jobs 2 --threads 1 --out " + out.string());
+    INFO(again.output);
+    CHECK(again.code == 0);
+    CHECK(again.output.find("(3 to run, 0 finished before, 2 resumed from their checkpoints)") !=
+          std::string::npos);
+    CHECK(again.output.find("a: resuming from its checkpoint at t = ") != std::string::npos);
+    const Table t2 = read_csv(out / "study.csv");
+    REQUIRE(t2.size() == 3);
+    for (const auto& row : t2) CHECK(row.at("status") == "ok");
+    const std::string alog = test::read_file(out / "cases/a.log");
+    const auto stop = alog.find("interrupted: SIGTERM at t = ");
+    CHECK(stop != std::string::npos);
+    CHECK(alog.find(" done: ", stop) != std::string::npos);
 }
