@@ -2,6 +2,8 @@
 #include <string>
 #include <vector>
 
+#include <iostream>
+
 #include "cli.hpp"
 #include "seisph/bench.hpp"
 #include "seisph/registry.hpp"
@@ -42,6 +44,7 @@ int cmd_bench(const std::vector<std::string>& args) {
     b.sets = parse_overrides(sets);
     Registry registry;
     registry.set_search_path({plugin_paths.begin(), plugin_paths.end()});
+    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     return run_bench(b, registry);
 }
 

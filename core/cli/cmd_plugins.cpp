@@ -46,6 +46,8 @@ int cmd_plugins(const std::vector<std::string>& args) {
     parse(args, opts, pos);
     Registry registry;
     registry.set_search_path({paths.begin(), paths.end()});
+    // what the search path leaves out, and why, as run says it
+    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     std::vector<const PluginDescriptor*> list;
     if (!describe.empty()) {
         registry.load(describe);

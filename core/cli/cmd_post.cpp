@@ -108,6 +108,7 @@ int cmd_post(const std::vector<std::string>& args) {
     if (!metrics_old) throw InputError((dir / "summary.json").string() + ": no \"metrics\"");
     Registry registry;
     registry.set_search_path({plugin_paths.begin(), plugin_paths.end()});
+    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     const Case c = load_case(dir / "resolved.toml", overrides, registry);
 
     PostParticles p = read_particles_csv(dir / "particles/final.csv", c);

@@ -1,10 +1,12 @@
 #include "seisph/registry.hpp"
 
 #include <elf.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -91,6 +93,66 @@ void validate_elf(const fs::path& file) {
                    std::to_string(ph.p_offset + ph.p_filesz) + ") lies outside the file" + of_size);
     }
 }
+
+std::string octal_mode(mode_t m) {
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "%04o", static_cast<unsigned>(m & 07777));
+    return buf;
+}
+
+std::string writers(mode_t m) {
+    return (m & S_IWGRP) && (m & S_IWOTH) ? "other users and its group"
+           : (m & S_IWGRP)                ? "its group"
+                                          : "other users";
+}
+
+// Code is loaded only from places that nobody else can change (issue 20 item 7, the rule ssh
+// applies to authorized_keys): a plugin directory that its group or other users can write to
+// (anyone there could drop a library in), or one below a directory that they can write to
+// without the sticky bit (they could rename it and put another in its place; /tmp, 1777, is
+// safe for what its owner creates there). "" when safe, or when the directory is not there.
+std::string unsafe_directory(const fs::path& dir) {
+    std::error_code ec;
+    const fs::path real = fs::canonical(dir, ec);
+    if (ec) return "";
+    struct stat st {};
+    if (::stat(real.c_str(), &st) != 0) return "";
+    if (st.st_mode & (S_IWGRP | S_IWOTH))
+        return "plugin directory " + dir.string() + " is writable by " + writers(st.st_mode) +
+               " (mode " + octal_mode(st.st_mode) +
+               ") and is not searched (remove the write bit: chmod go-w " + real.string() + ")";
+    for (fs::path a = real.parent_path();; a = a.parent_path()) {
+        struct stat pa {};
+        if (::stat(a.c_str(), &pa) == 0 && (pa.st_mode & (S_IWGRP | S_IWOTH)) &&
+            !(pa.st_mode & S_ISVTX))
+            return "plugin directory " + dir.string() + " lies in " + a.string() +
+                   ", which is writable by " + writers(pa.st_mode) + " without the sticky bit (mode " +
+                   octal_mode(pa.st_mode) +
+                   "), so they could put another directory in its place; it is not searched "
+                   "(chmod go-w " +
+                   a.string() + ", or move the plugins)";
+        if (a == a.parent_path()) break;
+    }
+    return "";
+}
+
+// A plugin library that its group or other users can write to is not loaded; nor one that is a
+// link into an unsafe directory.
+std::string unsafe_library(const fs::path& file) {
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) return "";
+    if (st.st_mode & (S_IWGRP | S_IWOTH))
+        return "plugin library " + file.string() + " is writable by " + writers(st.st_mode) +
+               " (mode " + octal_mode(st.st_mode) +
+               ") and is not loaded (remove the write bit: chmod go-w " + file.string() + ")";
+    std::error_code ec;
+    const fs::path real = fs::canonical(file, ec);
+    if (!ec && real.parent_path() != fs::canonical(file.parent_path(), ec))
+        if (std::string why = unsafe_directory(real.parent_path()); !why.empty())
+            return "plugin library " + file.string() + " links to " + real.string() +
+                   ", and its " + why;
+    return "";
+}
 }  // namespace
 
 // Member order matters: the factory (code inside the plugin) is destroyed before the library
@@ -139,16 +201,20 @@ void Registry::set_search_path(std::vector<fs::path> dirs) {
     warnings_.clear();
     std::vector<fs::path> trusted;
     for (const auto& dir : path_) {
-        std::error_code e2;
-        const auto st = fs::status(dir, e2);
-        if (!e2 && fs::is_directory(st) &&
-            (st.permissions() & fs::perms::others_write) != fs::perms::none) {
-            warnings_.push_back("plugin directory " + dir.string() +
-                                " is writable by other users and is not searched (remove the write "
-                                "bit: chmod o-w)");
+        if (std::string why = unsafe_directory(dir); !why.empty()) {
+            warnings_.push_back(why);
             continue;
         }
         trusted.push_back(dir);
+        // each library in it: the same rule (skipped in available() and load())
+        std::error_code ec;
+        if (!fs::is_directory(dir, ec)) continue;
+        std::vector<fs::path> files;
+        for (const auto& f : fs::directory_iterator(dir, ec))
+            if (!plugin_name_of(f.path()).empty()) files.push_back(f.path());
+        std::sort(files.begin(), files.end());
+        for (const auto& f : files)
+            if (std::string why = unsafe_library(f); !why.empty()) warnings_.push_back(why);
     }
     path_ = std::move(trusted);
 }
@@ -160,17 +226,23 @@ std::vector<std::string> Registry::available() const {
         std::error_code ec;
         if (!fs::is_directory(dir, ec)) continue;
         for (const auto& f : fs::directory_iterator(dir, ec))
-            if (auto n = plugin_name_of(f.path()); !n.empty()) names.insert(n);
+            if (auto n = plugin_name_of(f.path()); !n.empty() && unsafe_library(f.path()).empty())
+                names.insert(n);
     }
     return {names.begin(), names.end()};
 }
 
 void Registry::load(const std::string& name) {
     if (entries_.count(name)) return;
+    std::string skipped;
     for (const auto& dir : path_) {
         const fs::path file = dir / (kPrefix + name + kSuffix);
         std::error_code ec;
         if (fs::is_regular_file(file, ec)) {
+            if (std::string why = unsafe_library(file); !why.empty()) {
+                skipped.append(skipped.empty() ? "" : "; ").append(why);
+                continue;
+            }
             load_library(file);
             if (!entries_.count(name))
                 throw PluginError("plugin library " + file.string() +
@@ -187,6 +259,7 @@ void Registry::load(const std::string& name) {
     if (valid.empty()) msg += "(none found)";
     msg += ". Search path:";
     for (const auto& d : path_) msg.append(" ").append(d.string());
+    if (!skipped.empty()) msg.append(". Skipped: ").append(skipped);
     throw PluginError(msg);
 }
 

@@ -528,6 +528,58 @@ TEST_CASE("a plugin directory writable by other users is not searched, with a wa
     CHECK(r.output.find("writable by other users") != std::string::npos);
 }
 
+// Issue 20 item 7: a world-writable library in a safe directory, a directory under a
+// world-writable parent (no sticky bit) and a group-writable directory were all loaded. Each is
+// skipped with a warning, by plugins --describe, plugins and run alike; the installed copy
+// serves instead. A directory under /tmp (1777, sticky) stays searched.
+TEST_CASE("plugin search path: unsafe libraries and directories, and their ancestors, skipped") {
+    const fs::path base = test::temp_dir("perm");
+    const fs::path lib = fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.so";
+    struct Probe {
+        fs::path dir;
+        std::string warning;
+    };
+    fs::create_directories(base / "file" ), fs::create_directories(base / "open/sub"),
+        fs::create_directories(base / "group"), fs::create_directories(base / "safe");
+    for (const char* d : {"file", "open/sub", "group", "safe"})
+        fs::copy_file(lib, base / d / "seisph_linear_elastic.so");
+    fs::permissions(base / "file/seisph_linear_elastic.so", fs::perms::owner_read |
+                        fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read |
+                        fs::perms::others_write);  // 0646
+    fs::permissions(base / "open", fs::perms::all);  // 0777, no sticky bit
+    fs::permissions(base / "group", fs::perms::owner_all | fs::perms::group_all |
+                                        fs::perms::others_read | fs::perms::others_exec);  // 0775
+    const std::vector<Probe> probes = {
+        {base / "file", "seisph_linear_elastic.so is writable by other users (mode 0646) and is "
+                        "not loaded"},
+        {base / "open/sub", "lies in " + (base / "open").string() +
+                                ", which is writable by other users and its group without the "
+                                "sticky bit (mode 0777)"},
+        {base / "group", "is writable by its group (mode 0775) and is not searched"},
+    };
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    for (const auto& p : probes) {
+        const std::string path = " --plugin-path " + p.dir.string();
+        const Result d = seisph_cli("plugins --describe linear_elastic" + path);
+        INFO(p.dir << ": " << d.output);
+        CHECK(d.code == 0);
+        CHECK(d.output.find("warning: plugin ") != std::string::npos);
+        CHECK(d.output.find(p.warning) != std::string::npos);
+        CHECK(d.output.find("library: " + p.dir.string()) == std::string::npos);
+        const Result l = seisph_cli("plugins" + path);
+        CHECK(l.output.find(p.warning) != std::string::npos);
+        const Result r = seisph_cli("run " + tiny + " --quiet --force --out " +
+                                    (base / "run").string() + path);
+        CHECK(r.code == 0);
+        CHECK(r.output.find(p.warning) != std::string::npos);
+    }
+    const Result safe = seisph_cli("plugins --describe linear_elastic --plugin-path " +
+                                   (base / "safe").string());
+    INFO(safe.output);
+    CHECK(safe.output.find("warning") == std::string::npos);
+    CHECK(safe.output.find("library: " + (base / "safe").string()) != std::string::npos);
+}
+
 TEST_CASE("sliding volume counts the soil displaced beyond each threshold (area x 1 m)") {
     // A 1 m x 0.5 m block with no gravity, moving at 1 m/s for 0.45 s, away from any wall:
     // every particle has moved 0.45 m, so the volume is the block's 0.5 m^3 per metre up to a
