@@ -2,7 +2,9 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include <iostream>
 #include <new>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "cli.hpp"
@@ -139,6 +142,63 @@ class CheckpointingWriter final : public RunObserver {
     const std::vector<std::uint8_t>* resume_;
     int written_ = 0;
 };
+
+// The files a run writes, and only those, so that a new run into a directory (--force over a
+// finished run, or over one that crashed) leaves nothing of the old one: its vtk/snap_NNNNN.vtu
+// beyond this run's count, pictures of thresholds no longer asked for. Anything else there (a
+// user's notes, other files in vtk/) stays.
+void clear_run_outputs(const fs::path& dir) {
+    static const std::set<std::string> top = {
+        "summary.json",     "report.md",   "case.pvd",       "monitors.csv",      "input_motion.csv",
+        "slip_surface.csv", "monitors.png", "spectra.png",   "arias.png",         "sliding_mass.png",
+        "slip_surfaces.png", "resolved.toml", "summary.json.tmp", "checkpoint.bin.tmp"};
+    const auto digits = [](const std::string& s) {
+        return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+    };
+    const auto ours = [&](const fs::path& sub, const std::string& f) {
+        if (sub.empty())
+            return top.count(f) > 0 ||
+                   (f.size() > 10 && f.rfind("final_", 0) == 0 && f.ends_with(".png")) ||
+                   (f.rfind("sliding_mass_", 0) == 0 && f.ends_with("m.png"));
+        if (sub == "vtk")
+            return f == "final.vtu" ||
+                   (f.rfind("snap_", 0) == 0 && f.ends_with(".vtu") && digits(f.substr(5, f.size() - 9)));
+        return sub == "particles" && f == "final.csv";
+    };
+    for (const fs::path sub : {fs::path(), fs::path("vtk"), fs::path("particles")}) {
+        std::error_code ec;
+        const fs::path d = dir / sub;
+        if (!fs::is_directory(d, ec)) continue;
+        std::vector<fs::path> doomed;
+        for (const auto& entry : fs::directory_iterator(d, ec))
+            if (entry.is_regular_file(ec) && ours(sub, entry.path().filename().string()))
+                doomed.push_back(entry.path());
+        for (const auto& f : doomed) fs::remove(f, ec);
+    }
+}
+
+// The run could not write its outputs: say which file and why, and leave a minimal
+// summary.json ("status": "failed", the reason) if it can still be written.
+int run_failed(const fs::path& dir, const std::string& name, const Engine& e,
+               const std::string& why) {
+    Json j = Json::object();
+    j["case"] = name;
+    j["status"] = "failed";
+    j["diagnosis"] = why;
+    j["exit_code"] = kExitOther;
+    j["sim_time_s"] = e.time();
+    j["steps"] = e.stats().steps;
+    std::string summary;
+    try {
+        write_file_atomic(dir / "summary.json", j.dump() + "\n");
+        summary = "; " + (dir / "summary.json").string() + " says \"failed\" and why";
+    } catch (const std::exception& e2) {
+        summary = "; no summary.json either (" + std::string(e2.what()) + ")";
+    }
+    std::cerr << "seisph: error: the run stopped at t = " << e.time() << " s: " << why << summary
+              << "\n";
+    return kExitOther;
+}
 
 std::string join(const std::vector<std::string>& v) {
     std::string s;
@@ -294,7 +354,12 @@ int cmd_run(const std::vector<std::string>& args) {
     }
     install_stop_handlers();  // from here on a signal ends the run with a checkpoint
     if (!ck) {
-        // A checkpoint of an earlier run there must not be resumed into this one.
+        // A checkpoint of an earlier run there must not be resumed into this one, nor its other
+        // outputs mistaken for this run's (an older, longer run's extra snapshots).
+        // Only where a run was (its summary.json or resolved.toml): a user's own report.md in
+        // another folder given as --out stays.
+        if (fs::exists(dir / "summary.json") || fs::exists(dir / "resolved.toml"))
+            clear_run_outputs(dir);
         fs::remove(dir / "checkpoint.bin");
         write_file_atomic(dir / "resolved.toml", cs.resolved_toml);  // for --resume after a crash
     }
@@ -307,91 +372,104 @@ int cmd_run(const std::vector<std::string>& args) {
                       << ")";
         std::cerr << "\nseisph: " << length << "\nseisph: " << memory << "\n";
     }
-    RunWriter writer(dir, isatty(STDERR_FILENO) != 0, quiet);
-    CheckpointingWriter observer(writer, dir / "checkpoint.bin", cs, ck ? &ck->writer : nullptr);
-    RunControl control;
-    control.stop = &g_signal;
-    control.stop_after_steps = stop_after;
-    if (crash_after > 0)
-        control.after_step = [crash_after](const Engine& e) {
-            if (e.stats().steps >= crash_after) std::_Exit(99);
-        };
-    if (oom_after > 0)
-        control.after_step = [oom_after](const Engine& e) {
-            if (e.stats().steps >= oom_after) throw std::bad_alloc();
-        };
-    set_oom_context("running case " + cs.name + " (" + std::to_string(engine.particles().size()) +
-                    " particles, estimated at " + estimate + ")");
-    RunEnd end;
+    // A write that fails (a full disk, a file-size limit) ends the run with exit 1 naming the
+    // file; its temporary is removed, and a minimal summary.json says "failed" and why, where
+    // there is still room for it.
     try {
-        end = engine.run(observer, control);
-    } catch (const DomainExitError& e) {
-        // Soil that left [domain] at a plausible speed: the state is sound (every step passed
-        // the health checks), only the model's ground ended. Write it as it is, under a status
-        // of its own.
-        writer.finish(engine, "left_domain", e.what(), engine.time());
-        std::cerr << "seisph: soil left the domain: " << e.what() << "\n"
-                  << "seisph: the state at t = " << engine.time() << " s is in " << dir.string()
-                  << " (summary.json status \"left_domain\"; exit " << kExitNumerical << ")\n";
-        return kExitNumerical;
-    } catch (const NumericalError& e) {
-        // The state at the failure is the blow-up itself (velocities of 1e6 m/s, particles far
-        // outside): metrics from it would be garbage. Write the last state that passed the health
-        // checks instead, and say its time.
-        const double t_fail = engine.time();
-        std::ostringstream why;
-        why << e.what();
-        double state_t = t_fail;
-        const auto* g = observer.restore_point();
-        if (!g)
-            why << "; no earlier state was kept in memory (too large: more than an eighth of the "
-                   "machine's memory), so the files hold the failing state";
-        if (g) {
-            engine.load_state(g->engine);
-            writer.load_state(g->writer);
-            state_t = engine.time();
-            why << "; the files and metrics are those of the last state that passed the health "
-                   "checks, t = "
-                << state_t << " s (step " << g->steps << ")";
+        RunWriter writer(dir, isatty(STDERR_FILENO) != 0, quiet);
+        CheckpointingWriter observer(writer, dir / "checkpoint.bin", cs, ck ? &ck->writer : nullptr);
+        RunControl control;
+        control.stop = &g_signal;
+        control.stop_after_steps = stop_after;
+        if (crash_after > 0)
+            control.after_step = [crash_after](const Engine& e) {
+                if (e.stats().steps >= crash_after) std::_Exit(99);
+            };
+        if (oom_after > 0)
+            control.after_step = [oom_after](const Engine& e) {
+                if (e.stats().steps >= oom_after) throw std::bad_alloc();
+            };
+        set_oom_context("running case " + cs.name + " (" + std::to_string(engine.particles().size()) +
+                        " particles, estimated at " + estimate + ")");
+        RunEnd end;
+        try {
+            end = engine.run(observer, control);
+        } catch (const DomainExitError& e) {
+            // Soil that left [domain] at a plausible speed: the state is sound (every step passed
+            // the health checks), only the model's ground ended. Write it as it is, under a status
+            // of its own.
+            writer.finish(engine, "left_domain", e.what(), engine.time());
+            std::cerr << "seisph: soil left the domain: " << e.what() << "\n"
+                      << "seisph: the state at t = " << engine.time() << " s is in " << dir.string()
+                      << " (summary.json status \"left_domain\"; exit " << kExitNumerical << ")\n";
+            return kExitNumerical;
+        } catch (const NumericalError& e) {
+            // The state at the failure is the blow-up itself (velocities of 1e6 m/s, particles far
+            // outside): metrics from it would be garbage. Write the last state that passed the health
+            // checks instead, and say its time.
+            const double t_fail = engine.time();
+            std::ostringstream why;
+            why << e.what();
+            double state_t = t_fail;
+            const auto* g = observer.restore_point();
+            if (!g)
+                why << "; no earlier state was kept in memory (too large: more than an eighth of the "
+                       "machine's memory), so the files hold the failing state";
+            if (g) {
+                engine.load_state(g->engine);
+                writer.load_state(g->writer);
+                state_t = engine.time();
+                why << "; the files and metrics are those of the last state that passed the health "
+                       "checks, t = "
+                    << state_t << " s (step " << g->steps << ")";
+            }
+            writer.finish(engine, "unstable", why.str(), t_fail);
+            std::cerr << "seisph: numerical failure: " << e.what() << "\n"
+                      << "seisph: the last good state (t = " << state_t << " s) is in " << dir.string()
+                      << " (summary.json status \"unstable\")\n";
+            return kExitNumerical;
         }
-        writer.finish(engine, "unstable", why.str(), t_fail);
-        std::cerr << "seisph: numerical failure: " << e.what() << "\n"
-                  << "seisph: the last good state (t = " << state_t << " s) is in " << dir.string()
-                  << " (summary.json status \"unstable\")\n";
-        return kExitNumerical;
+        if (end == RunEnd::interrupted) {
+            const int sig = g_signal.load();
+            std::ostringstream why;
+            why << (sig == SIGTERM  ? "SIGTERM"
+                    : sig == SIGINT ? "SIGINT"
+                                    : "--stop-after-steps")
+                << " at t = " << engine.time() << " s, step " << engine.stats().steps << "; "
+                << (observer.written() > 0 ? "resume with: seisph run --resume " + dir.string()
+                                           : std::string("the checkpoint could not be written"));
+            writer.finish(engine, "interrupted", why.str());
+            std::cerr << "seisph: interrupted: " << why.str() << "\n";
+            return sig == SIGTERM ? 128 + SIGTERM : 128 + SIGINT;
+        }
+        const Json summary = writer.finish(engine, "ok", "");
+        const RunStats& st = engine.stats();
+        std::cout << "seisph: " << cs.name << " done: " << st.steps << " steps, " << st.sim_time
+                  << " s simulated in " << st.wall_s << " s wall, "
+                  << (st.wall_s > 0 ? engine.particles().size() * double(st.steps) / st.wall_s / 1e6
+                                    : 0.0)
+                  << " M particle-steps/s on " << omp_get_max_threads() << " threads\n";
+        for (const auto& r : engine.stage_reports())
+            if (r.stopped_at_rest)
+                std::cout << "stage '" << r.name << "' stopped at rest at t = " << r.t_end << " s\n";
+        for (const auto& l : writer.verification().lines) std::cout << l << "\n";
+        std::cout << "results: " << dir.string() << "/summary.json\n";
+        if (verify && !writer.verification().passed) {
+            std::cerr << "seisph: verification failed: " << writer.verification().kind
+                      << " (see the line above and summary.json metrics.verification); exit "
+                      << kExitVerificationFailed << " (--verify)\n";
+            return kExitVerificationFailed;
+        }
+        return kExitOk;
+    } catch (const std::bad_alloc&) {
+        throw;
+    } catch (const InputError&) {
+        throw;
+    } catch (const NumericalError&) {
+        throw;
+    } catch (const std::exception& e) {
+        return run_failed(dir, cs.name, engine, e.what());
     }
-    if (end == RunEnd::interrupted) {
-        const int sig = g_signal.load();
-        std::ostringstream why;
-        why << (sig == SIGTERM  ? "SIGTERM"
-                : sig == SIGINT ? "SIGINT"
-                                : "--stop-after-steps")
-            << " at t = " << engine.time() << " s, step " << engine.stats().steps << "; "
-            << (observer.written() > 0 ? "resume with: seisph run --resume " + dir.string()
-                                       : std::string("the checkpoint could not be written"));
-        writer.finish(engine, "interrupted", why.str());
-        std::cerr << "seisph: interrupted: " << why.str() << "\n";
-        return sig == SIGTERM ? 128 + SIGTERM : 128 + SIGINT;
-    }
-    const Json summary = writer.finish(engine, "ok", "");
-    const RunStats& st = engine.stats();
-    std::cout << "seisph: " << cs.name << " done: " << st.steps << " steps, " << st.sim_time
-              << " s simulated in " << st.wall_s << " s wall, "
-              << (st.wall_s > 0 ? engine.particles().size() * double(st.steps) / st.wall_s / 1e6
-                                : 0.0)
-              << " M particle-steps/s on " << omp_get_max_threads() << " threads\n";
-    for (const auto& r : engine.stage_reports())
-        if (r.stopped_at_rest)
-            std::cout << "stage '" << r.name << "' stopped at rest at t = " << r.t_end << " s\n";
-    for (const auto& l : writer.verification().lines) std::cout << l << "\n";
-    std::cout << "results: " << dir.string() << "/summary.json\n";
-    if (verify && !writer.verification().passed) {
-        std::cerr << "seisph: verification failed: " << writer.verification().kind
-                  << " (see the line above and summary.json metrics.verification); exit "
-                  << kExitVerificationFailed << " (--verify)\n";
-        return kExitVerificationFailed;
-    }
-    return kExitOk;
 }
 
 }  // namespace

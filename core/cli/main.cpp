@@ -1,5 +1,6 @@
 // seisph command line: dispatches to the commands registered by cmd_*.cpp (DESIGN.md section 4).
 #include <algorithm>
+#include <csignal>
 #include <iostream>
 #include <new>
 
@@ -13,6 +14,9 @@
 using namespace seisph;
 
 int main(int argc, char** argv) {
+    // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported with the file's
+    // name, instead of killing the process with SIGXFSZ half way through a file.
+    std::signal(SIGXFSZ, SIG_IGN);
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
         std::cout << cli::usage();

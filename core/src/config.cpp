@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -306,12 +307,33 @@ Case parse_case(const std::string& text, const std::string& source,
         std::string stem = std::filesystem::path(source).stem().string();
         c.name = r.string(string_param("name", stem.empty() ? "case" : stem, {}, "case name"));
         // The name is the default output folder runs/<name>: it must stay one folder inside runs/.
+        // A control character (a NUL cuts the path and the messages short) is shown escaped.
+        std::string shown;
+        std::size_t control = std::string::npos;
+        for (std::size_t k = 0; k < c.name.size(); ++k) {
+            const auto ch = static_cast<unsigned char>(c.name[k]);
+            if (ch >= 0x20 && ch != 0x7f) {
+                shown += c.name[k];
+                continue;
+            }
+            if (control == std::string::npos) control = k;
+            char esc[8];
+            std::snprintf(esc, sizeof esc, "\\u%04x", ch);
+            shown += esc;
+        }
         if (c.name.empty() || c.name == "." || c.name == ".." ||
-            c.name.find_first_of("/\\") != std::string::npos)
-            r.fail("name",
-                   "\"" + c.name +
-                       "\": a case name must be non-empty, not \".\" or \"..\", and hold no "
-                       "'/' or '\\' (it names the output folder runs/<name>)");
+            c.name.find_first_of("/\\") != std::string::npos || control != std::string::npos) {
+            std::string why = "\"" + shown +
+                              "\": a case name must be non-empty, not \".\" or \"..\", and hold no "
+                              "'/' or '\\' and no control character (it names the output folder "
+                              "runs/<name>)";
+            if (control != std::string::npos)
+                why += "; it holds byte 0x" +
+                       std::string(1, "0123456789abcdef"[static_cast<unsigned char>(c.name[control]) >> 4]) +
+                       std::string(1, "0123456789abcdef"[static_cast<unsigned char>(c.name[control]) & 15]) +
+                       " at position " + std::to_string(control);
+            r.fail("name", why);
+        }
         r.string(string_param("description", "", {}, "free text"));
         r.finish();
     }

@@ -1,11 +1,13 @@
 #include "seisph/output.hpp"
 
+#include <fcntl.h>
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <charconv>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -28,16 +30,37 @@ std::size_t peak_rss_bytes() {
     return static_cast<std::size_t>(ru.ru_maxrss) * 1024;  // Linux reports KiB
 }
 
+// On a failure (a full disk, a file-size limit) the temporary is removed and the message names
+// the file and the system's reason; the previous file, if any, stays whole.
 void write_file_atomic(const fs::path& path, const std::string& content) {
     const fs::path tmp = path.string() + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary);
-        if (!out) throw std::runtime_error("cannot write " + tmp.string());
-        out << content;
-        out.flush();
-        if (!out) throw std::runtime_error("write failed (disk full?): " + tmp.string());
+    const auto fail = [&](int err) {
+        ::unlink(tmp.c_str());
+        throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err) +
+                                 (err == ENOSPC ? " (the disk is full)"
+                                  : err == EFBIG ? " (a file-size limit, ulimit -f?)"
+                                  : err == EDQUOT ? " (a disk quota)"
+                                                  : ""));
+    };
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0)
+        throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
+    const char* p = content.data();
+    std::size_t left = content.size();
+    while (left > 0) {
+        const ssize_t n = ::write(fd, p, left);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            const int err = n < 0 ? errno : EIO;
+            ::close(fd);
+            fail(err);
+        }
+        p += n, left -= static_cast<std::size_t>(n);
     }
-    fs::rename(tmp, path);
+    if (::close(fd) != 0) fail(errno);
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) fail(ec.value());
 }
 
 namespace {

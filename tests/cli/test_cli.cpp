@@ -580,6 +580,75 @@ TEST_CASE("plugin search path: unsafe libraries and directories, and their ances
     CHECK(safe.output.find("library: " + (base / "safe").string()) != std::string::npos);
 }
 
+// Issue 20 (smaller): --force over an older run that wrote more snapshots left its extra
+// vtk/snap_*.vtu beside the new run's. The run's own outputs are cleared first, nothing else.
+TEST_CASE("--force over a longer run leaves none of its snapshots; other files stay") {
+    const fs::path out = test::temp_dir("force-snaps") / "run";
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    REQUIRE(seisph_cli("run " + tiny + " --quiet --out " + out.string() +
+                       " --set output.snapshot_interval=0.002")
+                .code == 0);
+    REQUIRE(fs::exists(out / "vtk/snap_00009.vtu"));
+    std::ofstream(out / "notes.txt") << "mine\n";
+    std::ofstream(out / "vtk/mine.vtu") << "mine\n";
+    const Result r = seisph_cli("run " + tiny + " --quiet --force --out " + out.string());
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    std::set<std::string> vtk;
+    for (const auto& f : fs::directory_iterator(out / "vtk")) vtk.insert(f.path().filename());
+    CHECK(vtk == std::set<std::string>{"final.vtu", "mine.vtu", "snap_00000.vtu", "snap_00001.vtu"});
+    CHECK(fs::exists(out / "notes.txt"));
+}
+
+// Issue 20 (smaller): a full disk (here a file-size limit, which fails a write the same way
+// without root or a small file system) left a .tmp behind and no summary.json. The temporary
+// is removed, a minimal summary.json says "failed" and why, and the run exits 1 naming the file.
+TEST_CASE("a write that fails mid-run: no .tmp left, summary.json failed with the reason, exit 1") {
+    const fs::path out = test::temp_dir("fsize") / "run";
+    // 40 blocks of 512 bytes (sh): resolved.toml and the minimal summary fit, a snapshot of
+    // 1250 particles does not
+    const std::string cmd = "ulimit -f 40; " + std::string(SEISPH_EXE) + " run " +
+                            (test::source_dir() / "tests/data/tiny.toml").string() +
+                            " --quiet --out " + out.string() +
+                            " --set discretisation.spacing=0.02 --set stages[0].duration=0.005"
+                            " --set output.snapshot_interval=0.001 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p);
+    std::string text;
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), p)) text += buf.data();
+    const int status = pclose(p);
+    INFO(text);
+    CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 1);
+    CHECK(text.find("error: the run stopped at t = ") != std::string::npos);
+    CHECK(text.find("cannot write " + (out / "vtk/snap_00000.vtu").string() + ": File too large") !=
+          std::string::npos);
+    for (const auto& f : fs::recursive_directory_iterator(out))
+        CHECK_MESSAGE(f.path().extension() != ".tmp", f.path());
+    const std::string summary = test::read_file(out / "summary.json");
+    CHECK(summary.find("\"status\": \"failed\"") != std::string::npos);
+    CHECK(summary.find("File too large") != std::string::npos);
+}
+
+// Issue 20 (smaller): a NUL in the case name (TOML "\u0000") cut the output folder's name and
+// the messages at the NUL (the catalogue's case_name_nul.toml, with --out); without --out it
+// left an empty runs/ab folder. Refused, the character shown escaped, nothing written.
+TEST_CASE("a NUL in the case name is refused without creating runs/") {
+    const fs::path cwd = test::temp_dir("nul-name");
+    const std::string f = (test::source_dir() / "tests/data/bad_configs/case_name_nul.toml").string();
+    const Result r = seisph_cli("run " + f + " --quiet --out " + (cwd / "x").string());
+    INFO(r.output);
+    CHECK(r.code == 2);
+    CHECK(r.output.find("\"ab\\u0000cd\"") != std::string::npos);
+    CHECK(r.output.find("it holds byte 0x00 at position 2") != std::string::npos);
+    const std::string cmd = "cd " + cwd.string() + " && " + std::string(SEISPH_EXE) + " run " + f +
+                            " --quiet >/dev/null 2>&1";
+    const int rc = std::system(cmd.c_str());
+    CHECK(WIFEXITED(rc));
+    CHECK(WEXITSTATUS(rc) == 2);
+    CHECK(!fs::exists(cwd / "runs"));
+}
+
 TEST_CASE("sliding volume counts the soil displaced beyond each threshold (area x 1 m)") {
     // A 1 m x 0.5 m block with no gravity, moving at 1 m/s for 0.45 s, away from any wall:
     // every particle has moved 0.45 m, so the volume is the block's 0.5 m^3 per metre up to a
