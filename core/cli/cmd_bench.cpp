@@ -1,8 +1,7 @@
 // seisph bench (DESIGN.md section 4).
+#include <iostream>
 #include <string>
 #include <vector>
-
-#include <iostream>
 
 #include "cli.hpp"
 #include "seisph/bench.hpp"

@@ -149,11 +149,13 @@ class CheckpointingWriter final : public RunObserver {
 // user's notes, other files in vtk/) stays.
 void clear_run_outputs(const fs::path& dir) {
     static const std::set<std::string> top = {
-        "summary.json",     "report.md",   "case.pvd",       "monitors.csv",      "input_motion.csv",
-        "slip_surface.csv", "monitors.png", "spectra.png",   "arias.png",         "sliding_mass.png",
-        "slip_surfaces.png", "resolved.toml", "summary.json.tmp", "checkpoint.bin.tmp"};
+        "summary.json",     "report.md",         "case.pvd",          "monitors.csv",
+        "input_motion.csv", "slip_surface.csv",  "monitors.png",      "spectra.png",
+        "arias.png",        "sliding_mass.png",  "slip_surfaces.png", "resolved.toml",
+        "summary.json.tmp", "checkpoint.bin.tmp"};
     const auto digits = [](const std::string& s) {
-        return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
+        return !s.empty() &&
+               std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
     };
     const auto ours = [&](const fs::path& sub, const std::string& f) {
         if (sub.empty())
@@ -161,11 +163,11 @@ void clear_run_outputs(const fs::path& dir) {
                    (f.size() > 10 && f.rfind("final_", 0) == 0 && f.ends_with(".png")) ||
                    (f.rfind("sliding_mass_", 0) == 0 && f.ends_with("m.png"));
         if (sub == "vtk")
-            return f == "final.vtu" ||
-                   (f.rfind("snap_", 0) == 0 && f.ends_with(".vtu") && digits(f.substr(5, f.size() - 9)));
+            return f == "final.vtu" || (f.rfind("snap_", 0) == 0 && f.ends_with(".vtu") &&
+                                        digits(f.substr(5, f.size() - 9)));
         return sub == "particles" && f == "final.csv";
     };
-    for (const fs::path sub : {fs::path(), fs::path("vtk"), fs::path("particles")}) {
+    for (const fs::path& sub : {fs::path(), fs::path("vtk"), fs::path("particles")}) {
         std::error_code ec;
         const fs::path d = dir / sub;
         if (!fs::is_directory(d, ec)) continue;
@@ -377,7 +379,8 @@ int cmd_run(const std::vector<std::string>& args) {
     // there is still room for it.
     try {
         RunWriter writer(dir, isatty(STDERR_FILENO) != 0, quiet);
-        CheckpointingWriter observer(writer, dir / "checkpoint.bin", cs, ck ? &ck->writer : nullptr);
+        CheckpointingWriter observer(writer, dir / "checkpoint.bin", cs,
+                                     ck ? &ck->writer : nullptr);
         RunControl control;
         control.stop = &g_signal;
         control.stop_after_steps = stop_after;
@@ -389,8 +392,9 @@ int cmd_run(const std::vector<std::string>& args) {
             control.after_step = [oom_after](const Engine& e) {
                 if (e.stats().steps >= oom_after) throw std::bad_alloc();
             };
-        set_oom_context("running case " + cs.name + " (" + std::to_string(engine.particles().size()) +
-                        " particles, estimated at " + estimate + ")");
+        set_oom_context("running case " + cs.name + " (" +
+                        std::to_string(engine.particles().size()) + " particles, estimated at " +
+                        estimate + ")");
         RunEnd end;
         try {
             end = engine.run(observer, control);
@@ -405,15 +409,16 @@ int cmd_run(const std::vector<std::string>& args) {
             return kExitNumerical;
         } catch (const NumericalError& e) {
             // The state at the failure is the blow-up itself (velocities of 1e6 m/s, particles far
-            // outside): metrics from it would be garbage. Write the last state that passed the health
-            // checks instead, and say its time.
+            // outside): metrics from it would be garbage. Write the last state that passed the
+            // health checks instead, and say its time.
             const double t_fail = engine.time();
             std::ostringstream why;
             why << e.what();
             double state_t = t_fail;
             const auto* g = observer.restore_point();
             if (!g)
-                why << "; no earlier state was kept in memory (too large: more than an eighth of the "
+                why << "; no earlier state was kept in memory (too large: more than an eighth of "
+                       "the "
                        "machine's memory), so the files hold the failing state";
             if (g) {
                 engine.load_state(g->engine);
@@ -425,8 +430,8 @@ int cmd_run(const std::vector<std::string>& args) {
             }
             writer.finish(engine, "unstable", why.str(), t_fail);
             std::cerr << "seisph: numerical failure: " << e.what() << "\n"
-                      << "seisph: the last good state (t = " << state_t << " s) is in " << dir.string()
-                      << " (summary.json status \"unstable\")\n";
+                      << "seisph: the last good state (t = " << state_t << " s) is in "
+                      << dir.string() << " (summary.json status \"unstable\")\n";
             return kExitNumerical;
         }
         if (end == RunEnd::interrupted) {
@@ -451,7 +456,8 @@ int cmd_run(const std::vector<std::string>& args) {
                   << " M particle-steps/s on " << omp_get_max_threads() << " threads\n";
         for (const auto& r : engine.stage_reports())
             if (r.stopped_at_rest)
-                std::cout << "stage '" << r.name << "' stopped at rest at t = " << r.t_end << " s\n";
+                std::cout << "stage '" << r.name << "' stopped at rest at t = " << r.t_end
+                          << " s\n";
         for (const auto& l : writer.verification().lines) std::cout << l << "\n";
         std::cout << "results: " << dir.string() << "/summary.json\n";
         if (verify && !writer.verification().passed) {

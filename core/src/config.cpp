@@ -328,10 +328,13 @@ Case parse_case(const std::string& text, const std::string& source,
                               "'/' or '\\' and no control character (it names the output folder "
                               "runs/<name>)";
             if (control != std::string::npos)
-                why += "; it holds byte 0x" +
-                       std::string(1, "0123456789abcdef"[static_cast<unsigned char>(c.name[control]) >> 4]) +
-                       std::string(1, "0123456789abcdef"[static_cast<unsigned char>(c.name[control]) & 15]) +
-                       " at position " + std::to_string(control);
+                why +=
+                    "; it holds byte 0x" +
+                    std::string(
+                        1, "0123456789abcdef"[static_cast<unsigned char>(c.name[control]) >> 4]) +
+                    std::string(
+                        1, "0123456789abcdef"[static_cast<unsigned char>(c.name[control]) & 15]) +
+                    " at position " + std::to_string(control);
             r.fail("name", why);
         }
         r.string(string_param("description", "", {}, "free text"));

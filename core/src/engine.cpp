@@ -1586,9 +1586,9 @@ DomainExitError Engine::domain_exit(std::size_t i) const {
     os.precision(6);
     const std::size_t g = ps_.group[i];
     const std::string owner = g < nb ? "bodies." + case_.bodies[g].name
-                                     : g - nb < boundaries_.size()
-                                           ? "boundaries." + boundaries_[g - nb].name
-                                           : std::string("a soil particle");
+                              : g - nb < boundaries_.size()
+                                  ? "boundaries." + boundaries_[g - nb].name
+                                  : std::string("a soil particle");
     double v2 = 0;
     for (int d = 0; d < kDim; ++d) v2 += v[d][i] * v[d][i];
     os << "soil of " << owner << " left the domain at t = " << t_ << " s, step " << stats_.steps
@@ -1597,7 +1597,7 @@ DomainExitError Engine::domain_exit(std::size_t i) const {
        << " m/s, past the domain's ";
     bool first = true;
     for (int d = 0; d < kDim; ++d) {
-        const bool below = x[d][i] < lo[d], above = x[d][i] > hi[d];
+        const bool below = x[d][i]<lo[d], above = x[d][i]> hi[d];
         if (!below && !above) continue;
         os << (first ? "" : " and ") << (below ? kLow[d] : kHigh[d]) << " side ("
            << (below ? "domain.min[" : "domain.max[") << d << "] = " << (below ? lo[d] : hi[d])
@@ -1624,9 +1624,9 @@ DomainExitError Engine::domain_exit(std::size_t i) const {
     }
     if (best_k < boundaries_.size()) {
         const BoundaryInstance& b = boundaries_[best_k];
-        os << "; the nearest boundary, boundaries." << b.name << " (" << b.type
-           << "), spans x = [" << blo[best_k][0] << ", " << bhi[best_k][0] << "] m, y = ["
-           << blo[best_k][kDim - 1] << ", " << bhi[best_k][kDim - 1] << "] m";
+        os << "; the nearest boundary, boundaries." << b.name << " (" << b.type << "), spans x = ["
+           << blo[best_k][0] << ", " << bhi[best_k][0] << "] m, y = [" << blo[best_k][kDim - 1]
+           << ", " << bhi[best_k][kDim - 1] << "] m";
     }
     os << " (soil that leaves the model's ground, not a blow-up: extend the boundary or "
           "[domain], or shorten the run)";

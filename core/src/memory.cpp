@@ -41,7 +41,8 @@ MemoryEstimate estimate_memory(const Case& c) {
     for (const auto& b : c.bodies) {
         m.soil += std::round(std::abs(polygon_area(b.polygon)) / cell);
         for (const auto& p : b.polygon)
-            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+            for (int d = 0; d < kDim; ++d)
+                lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
     }
     // Each boundary: layers covering the kernel support along the bodies' bounding box.
     if (!c.bodies.empty()) {
@@ -99,7 +100,8 @@ MemoryLimit available_memory(std::optional<double> max_memory) {
     };
     consider(proc_kb("/proc/meminfo", "MemAvailable"), "MemAvailable in /proc/meminfo");
     // cgroup v2, this process's group and the root's view of it
-    for (const std::string& dir : {"/sys/fs/cgroup" + cgroup_path(true), std::string("/sys/fs/cgroup")}) {
+    for (const std::string& dir :
+         {"/sys/fs/cgroup" + cgroup_path(true), std::string("/sys/fs/cgroup")}) {
         const auto limit = read_bytes(dir + "/memory.max");
         if (!limit) continue;
         const double used = read_bytes(dir + "/memory.current").value_or(0);
@@ -120,7 +122,8 @@ MemoryLimit available_memory(std::optional<double> max_memory) {
         rlimit rl{};
         if (getrlimit(res, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY) continue;
         const double used = proc_kb("/proc/self/status", key).value_or(0);
-        consider(static_cast<double>(rl.rlim_cur) - used, std::string(name) + ", less what is mapped");
+        consider(static_cast<double>(rl.rlim_cur) - used,
+                 std::string(name) + ", less what is mapped");
     }
     if (max_memory) consider(*max_memory, "--max-memory");
     return m;
@@ -136,7 +139,8 @@ double parse_memory_size(const std::string& text, const std::string& what) {
     const double v = std::strtod(text.c_str(), &end);
     if (text.empty() || end == text.c_str() || !std::isfinite(v) || !(v > 0)) throw bad();
     std::string unit(end);
-    std::transform(unit.begin(), unit.end(), unit.begin(), [](unsigned char ch) { return std::toupper(ch); });
+    std::transform(unit.begin(), unit.end(), unit.begin(),
+                   [](unsigned char ch) { return std::toupper(ch); });
     if (unit.size() > 1 && unit.back() == 'B') unit.pop_back();  // "GB", "GIB" -> "G", "GI"
     if (unit.size() > 1 && unit.back() == 'I') unit.pop_back();
     static const std::string units = "KMGTP";
@@ -155,9 +159,9 @@ std::string check_memory(const Case& c, std::optional<double> max_memory) {
     const MemoryLimit lim = available_memory(max_memory);
     if (e.bytes > lim.bytes) {
         std::ostringstream os;
-        os << "case " << c.name << " needs " << e.describe() << " at discretisation.spacing = "
-           << c.dx << " m, more than the " << format_bytes(lim.bytes) << " available ("
-           << lim.source
+        os << "case " << c.name << " needs " << e.describe()
+           << " at discretisation.spacing = " << c.dx << " m, more than the "
+           << format_bytes(lim.bytes) << " available (" << lim.source
            << "); nothing was allocated: enlarge discretisation.spacing (the count goes as "
               "1/dx^"
            << kDim << ") or shrink the bodies, or free memory";

@@ -5,9 +5,9 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
 #include <chrono>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -37,8 +37,8 @@ void write_file_atomic(const fs::path& path, const std::string& content) {
     const auto fail = [&](int err) {
         ::unlink(tmp.c_str());
         throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err) +
-                                 (err == ENOSPC ? " (the disk is full)"
-                                  : err == EFBIG ? " (a file-size limit, ulimit -f?)"
+                                 (err == ENOSPC   ? " (the disk is full)"
+                                  : err == EFBIG  ? " (a file-size limit, ulimit -f?)"
                                   : err == EDQUOT ? " (a disk quota)"
                                                   : ""));
     };

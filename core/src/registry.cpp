@@ -126,8 +126,8 @@ std::string unsafe_directory(const fs::path& dir) {
         if (::stat(a.c_str(), &pa) == 0 && (pa.st_mode & (S_IWGRP | S_IWOTH)) &&
             !(pa.st_mode & S_ISVTX))
             return "plugin directory " + dir.string() + " lies in " + a.string() +
-                   ", which is writable by " + writers(pa.st_mode) + " without the sticky bit (mode " +
-                   octal_mode(pa.st_mode) +
+                   ", which is writable by " + writers(pa.st_mode) +
+                   " without the sticky bit (mode " + octal_mode(pa.st_mode) +
                    "), so they could put another directory in its place; it is not searched "
                    "(chmod go-w " +
                    a.string() + ", or move the plugins)";
@@ -149,8 +149,8 @@ std::string unsafe_library(const fs::path& file) {
     const fs::path real = fs::canonical(file, ec);
     if (!ec && real.parent_path() != fs::canonical(file.parent_path(), ec))
         if (std::string why = unsafe_directory(real.parent_path()); !why.empty())
-            return "plugin library " + file.string() + " links to " + real.string() +
-                   ", and its " + why;
+            return "plugin library " + file.string() + " links to " + real.string() + ", and its " +
+                   why;
     return "";
 }
 }  // namespace

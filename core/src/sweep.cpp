@@ -9,9 +9,9 @@
 
 #include <algorithm>
 #include <atomic>
-#include <csignal>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -925,8 +925,8 @@ pid_t spawn_case(const SweepOptions& opt, const Study& s, const StudyCase& c, co
     const std::string exe = opt.exe.string();
     posix_spawnattr_t attr;
     posix_spawnattr_init(&attr);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK |
-                                        POSIX_SPAWN_SETSIGDEF);
+    posix_spawnattr_setflags(
+        &attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
     posix_spawnattr_setpgroup(&attr, 0);
     sigset_t none, stop;
     sigemptyset(&none);
@@ -1688,13 +1688,13 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         std::size_t before = 0;
         for (const auto& r : rows) before += r.resumed;
         std::cerr << "seisph sweep: " << s.name << ": " << s.cases.size() << " cases ("
-                  << todo.size() << " to run, " << before << " finished before"
-                  << [&] {
-                         std::size_t n = 0;
-                         for (const std::size_t i : todo) n += resume[i] != 0;
-                         return n ? ", " + std::to_string(n) + " resumed from their checkpoints"
-                                  : std::string();
-                     }()
+                  << todo.size() << " to run, " << before << " finished before" <<
+            [&] {
+                std::size_t n = 0;
+                for (const std::size_t i : todo) n += resume[i] != 0;
+                return n ? ", " + std::to_string(n) + " resumed from their checkpoints"
+                         : std::string();
+            }()
                   << (opt.no_run
                           ? ", --no-run: " + std::to_string(s.cases.size() - before) + " not run"
                           : std::string())
@@ -1708,7 +1708,8 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     // SIGINT/SIGTERM: start nothing more, forward it to the running cases (each checkpoints
     // and exits 130/143), wait for them, then write the tables as usual.
     g_sweep_signal.store(0);
-    struct sigaction sa {}, old_int{}, old_term{};
+    struct sigaction sa {
+    }, old_int{}, old_term{};
     sa.sa_handler = on_sweep_signal;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &old_int);
@@ -1741,8 +1742,8 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         }
         if (running.empty()) break;
         if (const int sig = g_sweep_signal.load(); sig > 0) {
-            std::cerr << "seisph sweep: " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << ": stopping "
-                      << running.size()
+            std::cerr << "seisph sweep: " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+                      << ": stopping " << running.size()
                       << " running case(s) at their next step (each writes its checkpoint), "
                          "starting no more\n";
             for (const auto& r : running) kill(r.pid, sig);
@@ -2512,8 +2513,9 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                   << (dir / "study.csv").string() << ", " << (dir / "report.md").string() << "\n";
     std::cout << "results: " << (dir / "study.csv").string() << "\n";
     if (stop_signal) {
-        std::cerr << "seisph sweep: interrupted by " << (stop_signal == SIGTERM ? "SIGTERM" : "SIGINT")
-                  << ": " << interrupted << " case(s) stopped with a checkpoint, " << not_run
+        std::cerr << "seisph sweep: interrupted by "
+                  << (stop_signal == SIGTERM ? "SIGTERM" : "SIGINT") << ": " << interrupted
+                  << " case(s) stopped with a checkpoint, " << not_run
                   << " not started; study.csv and report.md hold the cases so far; run the same "
                      "command again to resume (interrupted cases continue from their "
                      "checkpoints)\n";

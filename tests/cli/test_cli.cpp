@@ -413,8 +413,8 @@ TEST_CASE("a case above the memory available is refused from its estimate, befor
 TEST_CASE("std::bad_alloc becomes a message naming what ran out and what was being done") {
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
     const fs::path out = test::temp_dir("oom") / "run";
-    const Result r = seisph_cli("run " + tiny + " --quiet --out " + out.string() +
-                                " --oom-after-steps 3");
+    const Result r =
+        seisph_cli("run " + tiny + " --quiet --out " + out.string() + " --oom-after-steps 3");
     INFO(r.output);
     CHECK(r.code == 1);
     CHECK(r.output.find("error: out of memory (std::bad_alloc) in seisph run while running case "
@@ -539,19 +539,20 @@ TEST_CASE("plugin search path: unsafe libraries and directories, and their ances
         fs::path dir;
         std::string warning;
     };
-    fs::create_directories(base / "file" ), fs::create_directories(base / "open/sub"),
+    fs::create_directories(base / "file"), fs::create_directories(base / "open/sub"),
         fs::create_directories(base / "group"), fs::create_directories(base / "safe");
     for (const char* d : {"file", "open/sub", "group", "safe"})
         fs::copy_file(lib, base / d / "seisph_linear_elastic.so");
-    fs::permissions(base / "file/seisph_linear_elastic.so", fs::perms::owner_read |
-                        fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read |
-                        fs::perms::others_write);  // 0646
-    fs::permissions(base / "open", fs::perms::all);  // 0777, no sticky bit
+    fs::permissions(base / "file/seisph_linear_elastic.so",
+                    fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                        fs::perms::others_read | fs::perms::others_write);  // 0646
+    fs::permissions(base / "open", fs::perms::all);                         // 0777, no sticky bit
     fs::permissions(base / "group", fs::perms::owner_all | fs::perms::group_all |
                                         fs::perms::others_read | fs::perms::others_exec);  // 0775
     const std::vector<Probe> probes = {
-        {base / "file", "seisph_linear_elastic.so is writable by other users (mode 0646) and is "
-                        "not loaded"},
+        {base / "file",
+         "seisph_linear_elastic.so is writable by other users (mode 0646) and is "
+         "not loaded"},
         {base / "open/sub", "lies in " + (base / "open").string() +
                                 ", which is writable by other users and its group without the "
                                 "sticky bit (mode 0777)"},
@@ -568,13 +569,13 @@ TEST_CASE("plugin search path: unsafe libraries and directories, and their ances
         CHECK(d.output.find("library: " + p.dir.string()) == std::string::npos);
         const Result l = seisph_cli("plugins" + path);
         CHECK(l.output.find(p.warning) != std::string::npos);
-        const Result r = seisph_cli("run " + tiny + " --quiet --force --out " +
-                                    (base / "run").string() + path);
+        const Result r =
+            seisph_cli("run " + tiny + " --quiet --force --out " + (base / "run").string() + path);
         CHECK(r.code == 0);
         CHECK(r.output.find(p.warning) != std::string::npos);
     }
-    const Result safe = seisph_cli("plugins --describe linear_elastic --plugin-path " +
-                                   (base / "safe").string());
+    const Result safe =
+        seisph_cli("plugins --describe linear_elastic --plugin-path " + (base / "safe").string());
     INFO(safe.output);
     CHECK(safe.output.find("warning") == std::string::npos);
     CHECK(safe.output.find("library: " + (base / "safe").string()) != std::string::npos);
@@ -596,7 +597,8 @@ TEST_CASE("--force over a longer run leaves none of its snapshots; other files s
     REQUIRE(r.code == 0);
     std::set<std::string> vtk;
     for (const auto& f : fs::directory_iterator(out / "vtk")) vtk.insert(f.path().filename());
-    CHECK(vtk == std::set<std::string>{"final.vtu", "mine.vtu", "snap_00000.vtu", "snap_00001.vtu"});
+    CHECK(vtk ==
+          std::set<std::string>{"final.vtu", "mine.vtu", "snap_00000.vtu", "snap_00001.vtu"});
     CHECK(fs::exists(out / "notes.txt"));
 }
 
@@ -635,7 +637,8 @@ TEST_CASE("a write that fails mid-run: no .tmp left, summary.json failed with th
 // left an empty runs/ab folder. Refused, the character shown escaped, nothing written.
 TEST_CASE("a NUL in the case name is refused without creating runs/") {
     const fs::path cwd = test::temp_dir("nul-name");
-    const std::string f = (test::source_dir() / "tests/data/bad_configs/case_name_nul.toml").string();
+    const std::string f =
+        (test::source_dir() / "tests/data/bad_configs/case_name_nul.toml").string();
     const Result r = seisph_cli("run " + f + " --quiet --out " + (cwd / "x").string());
     INFO(r.output);
     CHECK(r.code == 2);

@@ -6,18 +6,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
-#include <csignal>
-#include <thread>
-
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "../test_util.hpp"
 #include "seisph/convergence.hpp"
@@ -769,7 +768,8 @@ TEST_CASE("sweep: SIGTERM stops the running cases with checkpoints; the rerun re
     }
     // Both running cases have written a checkpoint: stop the sweep as a scheduler would.
     for (int k = 0; k < 1200; ++k) {
-        if (fs::exists(out / "cases/a/checkpoint.bin") && fs::exists(out / "cases/b/checkpoint.bin"))
+        if (fs::exists(out / "cases/a/checkpoint.bin") &&
+            fs::exists(out / "cases/b/checkpoint.bin"))
             break;
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
