@@ -1,4 +1,5 @@
 // seisph bench (DESIGN.md section 4).
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,7 @@ int cmd_bench(const std::vector<std::string>& args) {
     b.sets = parse_overrides(sets);
     Registry registry;
     registry.set_search_path({plugin_paths.begin(), plugin_paths.end()});
+    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     return run_bench(b, registry);
 }
 

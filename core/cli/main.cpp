@@ -1,15 +1,22 @@
 // seisph command line: dispatches to the commands registered by cmd_*.cpp (DESIGN.md section 4).
 #include <algorithm>
+#include <csignal>
 #include <iostream>
+#include <new>
 
 #include "cli.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/memory.hpp"
+#include "seisph/output.hpp"
 #include "seisph/params.hpp"
 #include "seisph/plugin.hpp"
 
 using namespace seisph;
 
 int main(int argc, char** argv) {
+    // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported with the file's
+    // name, instead of killing the process with SIGXFSZ half way through a file.
+    std::signal(SIGXFSZ, SIG_IGN);
     std::vector<std::string> args(argv + 1, argv + argc);
     if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
         std::cout << cli::usage();
@@ -44,6 +51,16 @@ int main(int argc, char** argv) {
     } catch (const NumericalError& e) {
         std::cerr << "seisph: numerical failure: " << e.what() << "\n";
         return kExitNumerical;
+    } catch (const std::bad_alloc&) {
+        // Out of memory anywhere: say so, and what was being done, not a bare "std::bad_alloc".
+        const std::string& what = cli::oom_context();
+        std::cerr << "seisph: error: out of memory (std::bad_alloc) in seisph " << cmd
+                  << (what.empty() ? std::string() : " while " + what)
+                  << ": the process could not get more memory (peak resident "
+                  << format_bytes(static_cast<double>(peak_rss_bytes())) << "; now available "
+                  << format_bytes(available_memory().bytes) << ", " << available_memory().source
+                  << "); reduce the case (a larger discretisation.spacing) or free memory\n";
+        return kExitOther;
     } catch (const std::exception& e) {
         std::cerr << "seisph: error: " << e.what() << "\n";
         return kExitOther;

@@ -130,6 +130,7 @@ Engine::Engine(const Case& c, Registry& registry) : case_(c), registry_(registry
     search_ = std::make_unique<NeighbourSearch>(2.0 * h_, case_.skin_factor * h_);
     if (case_.initial.stress == "k0") init_stress_k0();
     rebuild_neighbours();
+    check_body_thickness();
     check_boundary_clearance();
     phases_ = phases_for(false);  // a step before any begin_stage: no Rayleigh damping
 }

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -336,6 +337,91 @@ TEST_CASE("a body outside [domain] is bad input for check and run alike, naming 
     CHECK(edge.code == 0);
 }
 
+// Issue 20 item 10: soil that leaves [domain] at a plausible speed (off the end of a floor) was
+// "numerical failure: particle left the domain", status "unstable", and the files held a state
+// from long before. It is reported as what it is: which body, where, past which side, the
+// nearest boundary; status "left_domain" (exit 3) and the state where it left.
+TEST_CASE("soil leaving the domain is reported as left_domain, naming the body and the side") {
+    const std::string f = (test::source_dir() / "tests/data/left_domain.toml").string();
+    const fs::path out = test::temp_dir("left-domain") / "run";
+    const Result r = seisph_cli("run " + f + " --quiet --threads 1 --out " + out.string());
+    INFO(r.output);
+    CHECK(r.code == 3);
+    CHECK(r.output.find("soil left the domain: soil of bodies.block left the domain at t = ") !=
+          std::string::npos);
+    CHECK(r.output.find("past the domain's right side (domain.max[0] = 1.6 m)") !=
+          std::string::npos);
+    CHECK(r.output.find("the nearest boundary, boundaries.floor (rigid_wall)") !=
+          std::string::npos);
+    CHECK(r.output.find("numerical failure") == std::string::npos);
+    const std::string summary = test::read_file(out / "summary.json");
+    CHECK(summary.find("\"status\": \"left_domain\"") != std::string::npos);
+    // the state written is the one where it left (about t = 0.16 s), not an earlier copy
+    const auto at = summary.find("\"state_time_s\": ");
+    REQUIRE(at != std::string::npos);
+    CHECK(std::strtod(summary.c_str() + at + 16, nullptr) > 0.15);
+}
+
+// Issue 20 item 6: no memory check below the 1e9-point limit; `check` grew to the case's size
+// and `run` under a limit died with a bare "std::bad_alloc". The estimate from the lattice is
+// printed by check and run, and a case above what is available (or --max-memory) is refused
+// with exit 2 before a particle is allocated (the catalogue's memory_estimate_too_large).
+TEST_CASE("a case above the memory available is refused from its estimate, before allocating") {
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    const Result ok = seisph_cli("check " + tiny);
+    INFO(ok.output);
+    CHECK(ok.code == 0);
+    CHECK(ok.output.find("# memory: about ") != std::string::npos);
+    CHECK(ok.output.find("(50 soil + ") != std::string::npos);
+    // 5e7 particles (about 96 GiB): refused at once by check, which allocates nothing
+    const Result big =
+        seisph_cli("check " + tiny + " --set discretisation.spacing=0.0001 --max-memory 64G");
+    INFO(big.output);
+    CHECK(big.code == 2);
+    CHECK(big.output.find("case tiny needs about 95.") != std::string::npos);
+    CHECK(big.output.find("(5e+07 soil + ") != std::string::npos);
+    CHECK(big.output.find("GiB available (") != std::string::npos);
+    CHECK(big.output.find("case is valid") == std::string::npos);
+    // --max-memory below the estimate (tiny: about 64.5 MiB, the process's floor included)
+    const Result lim = seisph_cli("check " + tiny + " --max-memory 10M");
+    INFO(lim.output);
+    CHECK(lim.code == 2);
+    CHECK(lim.output.find("more than the 10 MiB available (--max-memory)") != std::string::npos);
+    const Result bad = seisph_cli("check " + tiny + " --max-memory 4Q");
+    CHECK(bad.code == 2);
+    CHECK(bad.output.find("--max-memory = \"4Q\": expected a size in bytes") != std::string::npos);
+    // ulimit -v is a limit too (not under AddressSanitizer, which maps terabytes of shadow)
+    if (!std::getenv("ASAN_OPTIONS")) {
+        const fs::path out = test::temp_dir("ulimit") / "run";
+        const std::string cmd = "ulimit -v 400000; " + std::string(SEISPH_EXE) + " run " + tiny +
+                                " --set discretisation.spacing=0.001 --quiet --out " +
+                                out.string() + " 2>&1";
+        FILE* p = popen(cmd.c_str(), "r");
+        REQUIRE(p);
+        std::string text;
+        std::array<char, 4096> buf{};
+        while (std::fgets(buf.data(), buf.size(), p)) text += buf.data();
+        const int status = pclose(p);
+        INFO(text);
+        CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
+        CHECK(text.find("ulimit -v (RLIMIT_AS)") != std::string::npos);
+        CHECK(text.find("std::bad_alloc") == std::string::npos);
+        CHECK(!fs::exists(out));
+    }
+}
+
+TEST_CASE("std::bad_alloc becomes a message naming what ran out and what was being done") {
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    const fs::path out = test::temp_dir("oom") / "run";
+    const Result r =
+        seisph_cli("run " + tiny + " --quiet --out " + out.string() + " --oom-after-steps 3");
+    INFO(r.output);
+    CHECK(r.code == 1);
+    CHECK(r.output.find("error: out of memory (std::bad_alloc) in seisph run while running case "
+                        "tiny (128 particles, estimated at ") != std::string::npos);
+    CHECK(r.output.find("reduce the case") != std::string::npos);
+}
+
 // A failed verification printed FAIL and exited 0: nothing for a script or CI to gate on.
 TEST_CASE("run --verify exits 4 when the verification fails, 0 when it passes, 2 without one") {
     const std::string f = (test::source_dir() / "tests/data/verify_harmonic.toml").string();
@@ -440,6 +526,130 @@ TEST_CASE("a plugin directory writable by other users is not searched, with a wa
     INFO(r.output);
     CHECK(r.code == 0);  // the installed plugins still serve the case
     CHECK(r.output.find("writable by other users") != std::string::npos);
+}
+
+// Issue 20 item 7: a world-writable library in a safe directory, a directory under a
+// world-writable parent (no sticky bit) and a group-writable directory were all loaded. Each is
+// skipped with a warning, by plugins --describe, plugins and run alike; the installed copy
+// serves instead. A directory under /tmp (1777, sticky) stays searched.
+TEST_CASE("plugin search path: unsafe libraries and directories, and their ancestors, skipped") {
+    const fs::path base = test::temp_dir("perm");
+    const fs::path lib = fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.so";
+    struct Probe {
+        fs::path dir;
+        std::string warning;
+    };
+    fs::create_directories(base / "file"), fs::create_directories(base / "open/sub"),
+        fs::create_directories(base / "group"), fs::create_directories(base / "safe");
+    for (const char* d : {"file", "open/sub", "group", "safe"})
+        fs::copy_file(lib, base / d / "seisph_linear_elastic.so");
+    fs::permissions(base / "file/seisph_linear_elastic.so",
+                    fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                        fs::perms::others_read | fs::perms::others_write);  // 0646
+    fs::permissions(base / "open", fs::perms::all);                         // 0777, no sticky bit
+    fs::permissions(base / "group", fs::perms::owner_all | fs::perms::group_all |
+                                        fs::perms::others_read | fs::perms::others_exec);  // 0775
+    const std::vector<Probe> probes = {
+        {base / "file",
+         "seisph_linear_elastic.so is writable by other users (mode 0646) and is "
+         "not loaded"},
+        {base / "open/sub", "lies in " + (base / "open").string() +
+                                ", which is writable by other users and its group without the "
+                                "sticky bit (mode 0777)"},
+        {base / "group", "is writable by its group (mode 0775) and is not searched"},
+    };
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    for (const auto& p : probes) {
+        const std::string path = " --plugin-path " + p.dir.string();
+        const Result d = seisph_cli("plugins --describe linear_elastic" + path);
+        INFO(p.dir << ": " << d.output);
+        CHECK(d.code == 0);
+        CHECK(d.output.find("warning: plugin ") != std::string::npos);
+        CHECK(d.output.find(p.warning) != std::string::npos);
+        CHECK(d.output.find("library: " + p.dir.string()) == std::string::npos);
+        const Result l = seisph_cli("plugins" + path);
+        CHECK(l.output.find(p.warning) != std::string::npos);
+        const Result r =
+            seisph_cli("run " + tiny + " --quiet --force --out " + (base / "run").string() + path);
+        CHECK(r.code == 0);
+        CHECK(r.output.find(p.warning) != std::string::npos);
+    }
+    const Result safe =
+        seisph_cli("plugins --describe linear_elastic --plugin-path " + (base / "safe").string());
+    INFO(safe.output);
+    CHECK(safe.output.find("warning") == std::string::npos);
+    CHECK(safe.output.find("library: " + (base / "safe").string()) != std::string::npos);
+}
+
+// Issue 20 (smaller): --force over an older run that wrote more snapshots left its extra
+// vtk/snap_*.vtu beside the new run's. The run's own outputs are cleared first, nothing else.
+TEST_CASE("--force over a longer run leaves none of its snapshots; other files stay") {
+    const fs::path out = test::temp_dir("force-snaps") / "run";
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    REQUIRE(seisph_cli("run " + tiny + " --quiet --out " + out.string() +
+                       " --set output.snapshot_interval=0.002")
+                .code == 0);
+    REQUIRE(fs::exists(out / "vtk/snap_00009.vtu"));
+    std::ofstream(out / "notes.txt") << "mine\n";
+    std::ofstream(out / "vtk/mine.vtu") << "mine\n";
+    const Result r = seisph_cli("run " + tiny + " --quiet --force --out " + out.string());
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    std::set<std::string> vtk;
+    for (const auto& f : fs::directory_iterator(out / "vtk")) vtk.insert(f.path().filename());
+    CHECK(vtk ==
+          std::set<std::string>{"final.vtu", "mine.vtu", "snap_00000.vtu", "snap_00001.vtu"});
+    CHECK(fs::exists(out / "notes.txt"));
+}
+
+// Issue 20 (smaller): a full disk (here a file-size limit, which fails a write the same way
+// without root or a small file system) left a .tmp behind and no summary.json. The temporary
+// is removed, a minimal summary.json says "failed" and why, and the run exits 1 naming the file.
+TEST_CASE("a write that fails mid-run: no .tmp left, summary.json failed with the reason, exit 1") {
+    const fs::path out = test::temp_dir("fsize") / "run";
+    // 40 blocks of 512 bytes (sh): resolved.toml and the minimal summary fit, a snapshot of
+    // 1250 particles does not
+    const std::string cmd = "ulimit -f 40; " + std::string(SEISPH_EXE) + " run " +
+                            (test::source_dir() / "tests/data/tiny.toml").string() +
+                            " --quiet --out " + out.string() +
+                            " --set discretisation.spacing=0.02 --set stages[0].duration=0.005"
+                            " --set output.snapshot_interval=0.001 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p);
+    std::string text;
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), p)) text += buf.data();
+    const int status = pclose(p);
+    INFO(text);
+    CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 1);
+    CHECK(text.find("error: the run stopped at t = ") != std::string::npos);
+    CHECK(text.find("cannot write " + (out / "vtk/snap_00000.vtu").string() + ": File too large") !=
+          std::string::npos);
+    for (const auto& f : fs::recursive_directory_iterator(out))
+        CHECK_MESSAGE(f.path().extension() != ".tmp", f.path());
+    const std::string summary = test::read_file(out / "summary.json");
+    CHECK(summary.find("\"status\": \"failed\"") != std::string::npos);
+    CHECK(summary.find("File too large") != std::string::npos);
+}
+
+// Issue 20 (smaller): a NUL in the case name (TOML "\u0000") cut the output folder's name and
+// the messages at the NUL (the catalogue's case_name_nul.toml, with --out); without --out it
+// left an empty runs/ab folder. Refused, the character shown escaped, nothing written.
+TEST_CASE("a NUL in the case name is refused without creating runs/") {
+    const fs::path cwd = test::temp_dir("nul-name");
+    const std::string f =
+        (test::source_dir() / "tests/data/bad_configs/case_name_nul.toml").string();
+    const Result r = seisph_cli("run " + f + " --quiet --out " + (cwd / "x").string());
+    INFO(r.output);
+    CHECK(r.code == 2);
+    CHECK(r.output.find("\"ab\\u0000cd\"") != std::string::npos);
+    CHECK(r.output.find("it holds byte 0x00 at position 2") != std::string::npos);
+    const std::string cmd = "cd " + cwd.string() + " && " + std::string(SEISPH_EXE) + " run " + f +
+                            " --quiet >/dev/null 2>&1";
+    const int rc = std::system(cmd.c_str());
+    CHECK(WIFEXITED(rc));
+    CHECK(WEXITSTATUS(rc) == 2);
+    CHECK(!fs::exists(cwd / "runs"));
 }
 
 TEST_CASE("sliding volume counts the soil displaced beyond each threshold (area x 1 m)") {
