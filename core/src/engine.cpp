@@ -23,6 +23,10 @@ namespace seisph {
 namespace {
 using detail::Clock;
 using detail::ScopedTimer;
+// Soil that leaves the domain slower than this fraction of c_p left the model's ground (it slid
+// or fell off: kinematic speeds, a few m/s against c_p of 50-500 m/s); faster, it was flung out
+// by a blow-up (the 5000 m/s^2 base of test_stress.cpp throws soil out at 0.97 c_p).
+constexpr double kLeavingSpeed = 0.25;
 }  // namespace
 
 // A body one particle thick (a plate of one row, a line of particles) has no kernel support
@@ -1119,7 +1123,7 @@ void Engine::drift() {
             bool out = false;
             for (int d = 0; d < kDim; ++d)
                 v2 += v[d][i] * v[d][i], out = out || x[d][i] < lo[d] || x[d][i] > hi[d];
-            if (out && std::sqrt(v2) <= c_max_) throw domain_exit(i);
+            if (out && std::sqrt(v2) <= kLeavingSpeed * c_max_) throw domain_exit(i);
             if (out || std::sqrt(v2) > 10.0 * c_max_) {
                 std::ostringstream os;
                 os << (out ? "particle left the domain" : "velocity blow-up (|v| > 10 c_p)")
@@ -1132,9 +1136,10 @@ void Engine::drift() {
     }
 }
 
-// Soil leaving [domain] at no more than the P-wave speed is not a blow-up (that flings particles
-// out at many times c_p): it is soil that went where the model has no ground, e.g. off the end
-// of a floor. Say which body, where, past which side, and the boundary nearest to it.
+// Soil leaving [domain] at no more than a quarter of the P-wave speed (kLeavingSpeed) is not a
+// blow-up (that flings particles out near or beyond c_p): it is soil that went where the model
+// has no ground, e.g. off the end of a floor. Say which body, where, past which side, and the
+// boundary nearest to it.
 DomainExitError Engine::domain_exit(std::size_t i) const {
     const std::size_t nb = case_.bodies.size();
     const double* x[kDim];
