@@ -1,6 +1,6 @@
 # Thin wrapper: installs missing Debian packages, then configures, builds and runs.
 #   make demo   the main job: a 60 degree slope failing under an earthquake, metrics and pictures in runs/demo
-#   make test   the doctest suites through ctest
+#   make test   the doctest suites through ctest (make test-fast: only those labelled fast)
 #   make bench  throughput benchmark (seisph bench --quick)
 #   make test-sanitize  the fast tests under AddressSanitizer + UBSan (build-asan, gcc)
 #   make fuzz   libFuzzer targets for every reader of user files (build-fuzz, clang)
@@ -13,7 +13,7 @@ PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program
 # The fuzz target only: clang with libFuzzer (in libclang-rt-14-dev) and its OpenMP runtime.
 FUZZ_PACKAGES = clang clang-14 libclang-rt-14-dev libomp-14-dev
 
-.PHONY: deps fuzz-deps format-deps configure build test demo bench test-sanitize fuzz format format-check clean
+.PHONY: deps fuzz-deps format-deps configure build test test-fast demo bench test-sanitize fuzz format format-check clean
 
 deps:
 	@missing=""; for p in $(PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -46,6 +46,10 @@ build: configure
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+# The suites that simulate little (ctest label "fast"): the loop while working.
+test-fast: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -L fast
 
 demo: build
 	$(BUILD)/bin/seisph run configs/demo/slope_shaken.toml --out runs/demo --force

@@ -12,9 +12,15 @@ set(SEISPH_TEST_DEFS
 add_library(seisph_test_main OBJECT test_main.cpp)
 target_link_libraries(seisph_test_main PRIVATE doctest::doctest)
 
-# seisph_add_test(<name> SOURCES ...): one doctest executable, each TEST_CASE its own ctest test.
+# seisph_add_test(<name> LABEL fast|slow SOURCES ...): one doctest executable, each TEST_CASE
+# its own ctest test, labelled: `ctest -L fast` runs the suites that simulate little (unit,
+# plugin, CLI, robustness, SDK: 161 s on 2 cores at load 5), `ctest -L slow` the verification
+# and sweep suites; `make test` runs both.
 function(seisph_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  if(NOT ARG_LABEL MATCHES "^(fast|slow)$")
+    message(FATAL_ERROR "seisph_add_test(${name}): LABEL fast or slow is required")
+  endif()
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:seisph_test_main>)
   target_link_libraries(${name} PRIVATE seisph-core doctest::doctest Eigen3::Eigen ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE ${SEISPH_TEST_DEFS})
@@ -22,7 +28,7 @@ function(seisph_add_test name)
   # One OpenMP thread per test: ctest runs tests side by side, and oversubscribed OpenMP
   # barriers cost 10x. Thread-count behaviour is tested explicitly where it matters.
   doctest_discover_tests(${name} TEST_PREFIX "${name}: " WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS ${ARG_LABEL})
 endfunction()
 
 # Plugins that misbehave on purpose, for the loader tests.
@@ -33,12 +39,12 @@ foreach(fx bad_api throwing not_a_plugin)
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures BUILD_RPATH "$ORIGIN/../../lib")
 endforeach()
 
-seisph_add_test(unit_tests SOURCES
+seisph_add_test(unit_tests LABEL fast SOURCES
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_tensor.cpp unit/test_params.cpp
   unit/test_geometry.cpp unit/test_json.cpp unit/test_plot.cpp
   unit/test_limit_equilibrium.cpp unit/test_newmark.cpp unit/test_intensity.cpp unit/test_suite_stats.cpp
   unit/test_convergence.cpp unit/test_sph_terms.cpp LIBS PNG::PNG)
-seisph_add_test(plugin_tests SOURCES
+seisph_add_test(plugin_tests LABEL fast SOURCES
   plugins/test_loader.cpp plugins/test_engine_phases.cpp
   ${PROJECT_SOURCE_DIR}/plugins/constitutive/linear_elastic/test_linear_elastic.cpp
   ${PROJECT_SOURCE_DIR}/plugins/constitutive/drucker_prager/test_drucker_prager.cpp
@@ -50,15 +56,17 @@ seisph_add_test(plugin_tests SOURCES
   ${PROJECT_SOURCE_DIR}/plugins/ground_motion/ricker/test_ricker.cpp
   ${PROJECT_SOURCE_DIR}/plugins/ground_motion/sweep/test_sweep.cpp
   ${PROJECT_SOURCE_DIR}/plugins/ground_motion/synthetic/test_synthetic.cpp)
-seisph_add_test(verification_tests SOURCES
+seisph_add_test(verification_tests LABEL slow SOURCES
   verification/test_geostatic.cpp verification/test_elastic_wave.cpp verification/test_soil.cpp verification/test_plate_spectrum.cpp
   verification/test_seismic.cpp verification/test_shaking_table.cpp verification/test_displacement_origin.cpp verification/test_damping.cpp
   verification/test_mu_i_collapse.cpp)
-seisph_add_test(cli_tests SOURCES cli/test_cli.cpp cli/test_bench.cpp cli/test_post.cpp)
+seisph_add_test(cli_tests LABEL fast SOURCES cli/test_cli.cpp cli/test_bench.cpp cli/test_post.cpp)
 # seisph sweep: the quick slope study (about a minute on 2 cores), resume, bad study files.
-seisph_add_test(sweep_tests SOURCES cli/test_sweep.cpp)
-seisph_add_test(robustness_tests SOURCES cli/test_checkpoint.cpp cli/test_stress.cpp)
+seisph_add_test(sweep_tests LABEL slow SOURCES cli/test_sweep.cpp)
+seisph_add_test(robustness_tests LABEL fast SOURCES cli/test_checkpoint.cpp cli/test_stress.cpp)
 
 # The out-of-tree plugin SDK (install, find_package(seisph), seisph_add_plugin, --plugin-path).
 add_test(NAME "sdk: an out-of-tree plugin builds against the installed SDK and runs"
   COMMAND ${PROJECT_SOURCE_DIR}/tests/sdk/test_sdk.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties("sdk: an out-of-tree plugin builds against the installed SDK and runs"
+  PROPERTIES LABELS fast)

@@ -18,11 +18,17 @@ TEST_CASE("P-wave pulse travels at sqrt((K + 4G/3)/rho) within 2 %") {
     const auto& v = r.verification;
     REQUIRE(v.kind == "p_wave");
     for (const auto& line : v.lines) MESSAGE(line);
+    // The closed form, written here from the config's material (E = 100 MPa, nu = 0.3,
+    // rho = 2000 kg/m^3; VERIFICATION.md section A, item 2): c_p = sqrt(M / rho) = 259.4 m/s. The
+    // measured speed is checked against this value, not against the reference the post code
+    // reports.
     const double E = 1e8, nu = 0.3, rho = 2000;
     const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
-    CHECK(std::sqrt(M / rho) == doctest::Approx(259.4).epsilon(1e-3));  // the closed form itself
-    CHECK(v.numbers.at("reference_m_s") == doctest::Approx(std::sqrt(M / rho)));
-    CHECK(std::abs(v.numbers.at("speed_m_s") - std::sqrt(M / rho)) / std::sqrt(M / rho) < 0.02);
+    const double c_p = std::sqrt(M / rho);
+    CHECK(std::abs(v.numbers.at("speed_m_s") - c_p) / c_p < 0.02);
+    // ... and the post code's printed reference is the same closed form (a wrong modulus in
+    // the verifier would fail here).
+    CHECK(v.numbers.at("reference_m_s") == doctest::Approx(c_p).epsilon(1e-9));
 }
 
 // momentum_correction keeps the pair term antisymmetric, m_i a_ij = -m_j a_ji, so the total

@@ -15,10 +15,11 @@ TEST_CASE("shear column on a shaking base: surface/base amplitude 1/cos(omega H 
     const auto& v = r.verification;
     REQUIRE(v.kind == "harmonic_amplification");
     for (const auto& line : v.lines) MESSAGE(line);
-    CHECK(v.numbers.at("reference") ==
-          doctest::Approx(1.0 / std::cos(std::numbers::pi / 4)).epsilon(1e-9));
-    CHECK(std::abs(v.numbers.at("ratio") - v.numbers.at("reference")) / v.numbers.at("reference") <
-          0.03);
+    // The measured ratio against the closed form written here (omega H / Vs = pi / 4 for
+    // f = 1.25 Hz, H = 20 m, Vs = 200 m/s), not against the post code's own reference.
+    const double reference = 1.0 / std::cos(std::numbers::pi / 4);
+    CHECK(std::abs(v.numbers.at("ratio") - reference) / reference < 0.03);
+    CHECK(v.numbers.at("reference") == doctest::Approx(reference).epsilon(1e-9));
 }
 
 TEST_CASE("Tang slope (shortened): PGA amplification in 1.0-2.5 and increasing with height") {
@@ -36,7 +37,7 @@ TEST_CASE("Tang slope (shortened): PGA amplification in 1.0-2.5 and increasing w
     double previous = 0;
     for (const char* m : {"y010", "y020", "y030", "y040", "crest"}) {
         const double a = amp->find(m)->number();
-        MESSAGE(m << ": PGA amplification " << a);
+        MESSAGE(std::string(m) << ": PGA amplification " << a);
         CHECK(a >= 1.0);
         CHECK(a <= 2.5);
         CHECK(a > previous);
@@ -49,12 +50,20 @@ TEST_CASE("Tang slope (shortened): PGA amplification in 1.0-2.5 and increasing w
     for (const auto& [m, value] : {std::pair{"y010", 1.4}, std::pair{"crest", 2.0}}) {
         const Json* j = ref->find(m);
         REQUIRE(j != nullptr);
-        MESSAGE(m << ": " << j->number_at("run") << " against the published " << value
-                  << ", difference " << j->number_at("difference"));
+        MESSAGE(std::string(m) << ": " << j->number_at("run") << " against the published " << value
+                               << ", difference " << j->number_at("difference"));
         CHECK(j->number_at("reference") == value);
-        CHECK(j->number_at("difference") ==
-              doctest::Approx(amp->find(m)->number() - value).epsilon(1e-12));
     }
+    // Against the model test itself (values the test states, read from the paper's text), at
+    // +-15 %: the figure values are read by eye and this run is shortened and coarse.
+    const double crest = amp->find("crest")->number(), low = amp->find("y010")->number();
+    CHECK(std::abs(crest - 2.0) / 2.0 < 0.15);
+    // At 10 cm the shortened dx = 0.02 m run amplifies about 1.0, against the model test's 1.4
+    // (the paper's own SPH: 1.2): the low monitor sits two spacings above the fixity base,
+    // where the base motion still dominates. Not met yet.
+    test::known_shortfall(std::abs(low - 1.4) / 1.4 < 0.15,
+                          "Tang slope PGA amplification at 10 cm " + std::to_string(low) +
+                              " against the model test's 1.4 +- 15 %");
 }
 
 TEST_CASE("shear column under a sweep: first resonance at Vs/(4H) within 3 %") {
