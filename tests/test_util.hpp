@@ -48,8 +48,10 @@ struct CliResult {
     std::string output;
 };
 
-inline CliResult seisph_cli(const std::string& args) {
-    const std::string cmd = std::string(SEISPH_EXE) + " " + args + " 2>&1";
+/// Exit code and combined output of a shell command line (for a limit set before seisph, e.g.
+/// "ulimit -v 400000; " + SEISPH_EXE + " run ..."); -1 when it did not exit normally.
+inline CliResult shell(const std::string& command) {
+    const std::string cmd = command + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) throw std::runtime_error("popen failed: " + cmd);
     std::string out;
@@ -57,6 +59,10 @@ inline CliResult seisph_cli(const std::string& args) {
     while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
     const int status = pclose(p);
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+inline CliResult seisph_cli(const std::string& args) {
+    return shell(std::string(SEISPH_EXE) + " " + args);
 }
 
 }  // namespace seisph::test

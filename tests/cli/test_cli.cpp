@@ -393,17 +393,11 @@ TEST_CASE("a case above the memory available is refused from its estimate, befor
     // ulimit -v is a limit too (not under AddressSanitizer, which maps terabytes of shadow)
     if (!std::getenv("ASAN_OPTIONS")) {
         const fs::path out = test::temp_dir("ulimit") / "run";
-        const std::string cmd = "ulimit -v 400000; " + std::string(SEISPH_EXE) + " run " + tiny +
-                                " --set discretisation.spacing=0.001 --quiet --out " +
-                                out.string() + " 2>&1";
-        FILE* p = popen(cmd.c_str(), "r");
-        REQUIRE(p);
-        std::string text;
-        std::array<char, 4096> buf{};
-        while (std::fgets(buf.data(), buf.size(), p)) text += buf.data();
-        const int status = pclose(p);
+        const auto [code, text] =
+            test::shell("ulimit -v 400000; " + std::string(SEISPH_EXE) + " run " + tiny +
+                        " --set discretisation.spacing=0.001 --quiet --out " + out.string());
         INFO(text);
-        CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
+        CHECK(code == 2);
         CHECK(text.find("ulimit -v (RLIMIT_AS)") != std::string::npos);
         CHECK(text.find("std::bad_alloc") == std::string::npos);
         CHECK(!fs::exists(out));
@@ -609,19 +603,13 @@ TEST_CASE("a write that fails mid-run: no .tmp left, summary.json failed with th
     const fs::path out = test::temp_dir("fsize") / "run";
     // 40 blocks of 512 bytes (sh): resolved.toml and the minimal summary fit, a snapshot of
     // 1250 particles does not
-    const std::string cmd = "ulimit -f 40; " + std::string(SEISPH_EXE) + " run " +
-                            (test::source_dir() / "tests/data/tiny.toml").string() +
-                            " --quiet --out " + out.string() +
-                            " --set discretisation.spacing=0.02 --set stages[0].duration=0.005"
-                            " --set output.snapshot_interval=0.001 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p);
-    std::string text;
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) text += buf.data();
-    const int status = pclose(p);
+    const auto [code, text] = test::shell(
+        "ulimit -f 40; " + std::string(SEISPH_EXE) + " run " +
+        (test::source_dir() / "tests/data/tiny.toml").string() + " --quiet --out " + out.string() +
+        " --set discretisation.spacing=0.02 --set stages[0].duration=0.005"
+        " --set output.snapshot_interval=0.001");
     INFO(text);
-    CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 1);
+    CHECK(code == 1);
     CHECK(text.find("error: the run stopped at t = ") != std::string::npos);
     CHECK(text.find("cannot write " + (out / "vtk/snap_00000.vtu").string() + ": File too large") !=
           std::string::npos);
