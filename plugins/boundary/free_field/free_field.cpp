@@ -95,10 +95,7 @@ struct Column {
     // The DP column's horizontal stress less its geostatic part, at s (node units), linear
     // between the cell centres as at_cells.
     double sxx_dynamic(double s_nodes) const {
-        const double c = std::clamp(s_nodes - 0.5, 0.0, static_cast<double>(s.size() - 1));
-        const std::size_t j = std::min(static_cast<std::size_t>(c), s.size() - 2);
-        const double w = c - j;
-        return (1 - w) * (s[j].xx - geo[j].xx) + w * (s[j + 1].xx - geo[j + 1].xx);
+        return lerp(s.size(), s_nodes - 0.5, [&](std::size_t j) { return s[j].xx - geo[j].xx; });
     }
     // Rayleigh damping, as the soil gets it (Engine::rayleigh): the viscous stresses beta_K G
     // dvx/dy and beta_K M dvy/dy from the current velocities ...
@@ -131,11 +128,16 @@ struct Column {
         stresses(dt);
     }
     // Linear interpolation of node values (velocities) and of cell values (stresses).
-    static double at_nodes(const std::vector<double>& f, double s) {
-        const double c = std::clamp(s, 0.0, static_cast<double>(f.size() - 1));
-        const std::size_t j = std::min(static_cast<std::size_t>(c), f.size() - 2);
+    // Linear interpolation of f(0 .. n-1) at the fractional index c, clamped to the ends.
+    template <class F>
+    static double lerp(std::size_t n, double c, F f) {
+        c = std::clamp(c, 0.0, static_cast<double>(n - 1));
+        const std::size_t j = std::min(static_cast<std::size_t>(c), n - 2);
         const double w = c - j;
-        return (1 - w) * f[j] + w * f[j + 1];
+        return (1 - w) * f(j) + w * f(j + 1);
+    }
+    static double at_nodes(const std::vector<double>& f, double s) {
+        return lerp(f.size(), s, [&](std::size_t j) { return f[j]; });
     }
     static double at_cells(const std::vector<double>& f, double s) {
         return at_nodes(f, std::clamp(s - 0.5, 0.0, static_cast<double>(f.size() - 1)));
@@ -373,7 +375,6 @@ class FreeField final : public Boundary {
             const Column& c = columns_[side[i] > 0.5 ? 1 : 0];
             const double s = (ps.data(fp, 1)[i] - c.y_base) / c.dy;  // position in node units
             const double depth = std::max(0.0, c.y_base + c.height - ps.data(fp, 1)[i]);
-            const double syy_ff = -c.rho * gravity_ * depth + Column::at_cells(c.syy, s);
             double syy_dyn = Column::at_cells(c.syy, s), sxy_ff = Column::at_cells(c.tau, s);
             if (viscous)
                 syy_dyn += Column::at_cells(c.syy_v, s), sxy_ff += Column::at_cells(c.tau_v, s);
@@ -383,7 +384,6 @@ class FreeField final : public Boundary {
                 (c.dp ? c.sxx_dynamic(s) +
                             (viscous ? c.lambda / c.M * Column::at_cells(c.syy_v, s) : 0.0)
                       : c.lambda / c.M * syy_dyn);
-            (void)syy_ff;
             // outward normal of the soil at this side: opposite of the particles' normal
             const double sgn = -ps.data(ex_.normal, 0)[i];
             double sxx_ext = sxx_ff, sxy_ext = sxy_ff;
