@@ -280,42 +280,8 @@ TEST_CASE("CSV: each unit, separators, header and the uniform-step check") {
           }).find("empty file") != std::string::npos);
 }
 
-TEST_CASE("processing: integration, taper, zero-phase high-pass, polynomial detrend") {
-    // Symplectic Euler of a = 1: v_n = n dt, u_n = dt^2 n (n + 1) / 2.
-    const m::Kinematics k = m::integrate({0.1, std::vector<double>(10, 1.0)});
-    REQUIRE(k.u.size() == 11);
-    CHECK(k.v[10] == doctest::Approx(1.0));
-    CHECK(k.u[10] == doctest::Approx(0.01 * 55));
-    CHECK(m::interpolate(k.v, 0.1, 0.25) == doctest::Approx(0.25));
-
-    std::vector<double> ones(101, 1.0);
-    m::cosine_taper(ones, 0.01, 0.1);
-    CHECK(ones[0] == 0.0);
-    CHECK(ones[100] == 0.0);
-    CHECK(ones[5] == doctest::Approx(0.5));
-    CHECK(ones[50] == 1.0);
-
-    // Forward-backward Butterworth: |H|^2 = 1/2 at the corner, ~1 a decade above, ~0 a decade
-    // below.
-    const double dt = 0.01, fc = 0.5;
-    auto gain = [&](double f) {
-        std::vector<double> x(6000);
-        for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::sin(2 * M_PI * f * double(i) * dt);
-        m::highpass_zero_phase(x, dt, fc, 4);
-        double peak = 0;
-        for (std::size_t i = 2000; i < 4000; ++i) peak = std::max(peak, std::abs(x[i]));
-        return peak;
-    };
-    CHECK(gain(fc) == doctest::Approx(0.5).epsilon(0.01));
-    CHECK(gain(10 * fc) == doctest::Approx(1.0).epsilon(0.01));
-    CHECK(gain(0.1 * fc) < 1e-6);
-
-    // A constant offset drifts as t^2, a basis function: the detrend removes it entirely.
-    std::vector<double> offset(2000, 0.01);
-    m::detrend_polynomial(offset, 0.01);
-    CHECK(m::peak_abs(offset) < 1e-10);
-    CHECK_THROWS_AS(m::butterworth_highpass(60, 0.01, 4), InputError);
-}
+// "processing: integration, taper, zero-phase high-pass, polynomial detrend" (motion:: alone)
+// moved to tests/unit/test_motion.cpp.
 
 TEST_CASE(
     "the Loma Prieta record (RSN753, Corralitos 000): PGA, and at rest after the full correction") {
