@@ -453,40 +453,5 @@ TEST_CASE("stop_at_rest ends a settling stage early once the kinetic energy has 
     CHECK(std::abs(uy_rest - uy_full) < 0.02 * std::abs(uy_full));
 }
 
-// A checkpoint whose checksum holds but whose particles are not the case's (found by the
-// fuzz_load_state target: a material index past the case's materials was used as an index).
-TEST_CASE("an engine state with foreign particles is refused, not trusted") {
-    Registry reg;
-    test::use_build_plugins(reg);
-    const std::string text = test::read_file(ck_case());
-    Engine e(parse_case(text, "checkpoint_case.toml", {}, reg), reg);
-    e.begin_stage(0);
-    for (int k = 0; k < 3; ++k) e.step();
-    std::vector<std::uint8_t> state;
-    e.save_state(state);
-    const std::size_t n = e.particles().size();
-    // Layout: u32 version, u64 n, then kind, material, group, id as (u64 length, values).
-    const std::size_t kind0 = 4 + 8 + 8, material0 = kind0 + n + 8, group0 = material0 + n + 8,
-                      id0 = group0 + 2 * n + 8;
-    REQUIRE(state.size() > id0 + 4 * n);
-    const std::vector<std::pair<const char*, std::function<void(std::vector<std::uint8_t>&)>>>
-        edits = {
-            {"differs from the case's", [&](auto& b) { b[material0] = 200; }},  // no such material
-            {"differs from the case's", [&](auto& b) { b[kind0] = 3; }},  // soil made free-field
-            {"permutation", [&](auto& b) { std::copy_n(b.begin() + id0, 4, b.begin() + id0 + 4); }},
-        };
-    for (const auto& [fragment, edit] : edits) {
-        CAPTURE(fragment);
-        std::vector<std::uint8_t> bad = state;
-        edit(bad);
-        Engine fresh(parse_case(text, "checkpoint_case.toml", {}, reg), reg);
-        try {
-            fresh.load_state(bad);
-            FAIL("accepted");
-        } catch (const InputError& err) {
-            CHECK(std::string(err.what()).find(fragment) != std::string::npos);
-        }
-    }
-    Engine fresh(parse_case(text, "checkpoint_case.toml", {}, reg), reg);
-    CHECK_NOTHROW(fresh.load_state(state));  // the unedited state loads
-}
+// "an engine state with foreign particles is refused, not trusted" (Engine::load_state alone)
+// moved to tests/unit/test_checkpoint.cpp.
