@@ -70,3 +70,10 @@ add_test(NAME "sdk: an out-of-tree plugin builds against the installed SDK and r
   COMMAND ${PROJECT_SOURCE_DIR}/tests/sdk/test_sdk.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties("sdk: an out-of-tree plugin builds against the installed SDK and runs"
   PROPERTIES LABELS fast)
+
+add_test(NAME "test names: every doctest case runs under ctest (no ';' in a name)"
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/check_test_names.sh
+    $<TARGET_FILE:unit_tests> $<TARGET_FILE:plugin_tests> $<TARGET_FILE:verification_tests>
+    $<TARGET_FILE:cli_tests> $<TARGET_FILE:sweep_tests> $<TARGET_FILE:robustness_tests>)
+set_tests_properties("test names: every doctest case runs under ctest (no ';' in a name)"
+  PROPERTIES LABELS fast)

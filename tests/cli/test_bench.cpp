@@ -196,7 +196,7 @@ TEST_CASE(
 
 TEST_CASE(
     "bench slope_convergence: one slope case at three spacings, its cost rows and estimates equal "
-    "those from the runs' own summary.json; not in the default set; bad spacings refused") {
+    "those from the runs' own summary.json, not in the default set, bad spacings refused") {
     const fs::path out = test::temp_dir("bench-slope-conv");
     // dx = 1.0, 0.7, 0.5 m and a 1 s motion (the study's 10 s shortened by --set): seconds.
     const Result r = bench_cli(

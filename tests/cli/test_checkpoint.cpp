@@ -271,7 +271,7 @@ TEST_CASE(
 // Issue 20 (smaller): --resume of a run that already finished used to rerun its last part from
 // the stale checkpoint and rewrite the outputs; it is refused (exit 2, outputs untouched), and
 // resuming with a later end (the last stage longer) extends the run.
-TEST_CASE("--resume of a finished run is refused; a longer last stage extends it") {
+TEST_CASE("--resume of a finished run is refused, a longer last stage extends it") {
     const fs::path dir = test::temp_dir("resume-finished") / "run";
     REQUIRE(cli("run " + ck_case() + " --quiet --threads 1 --out " + dir.string() +
                 " --stop-after-steps 300")

@@ -77,7 +77,7 @@ TEST_CASE(
 
 // Issue 20 item 9: the planned step count is printed; more than 1e9 steps is refused (the
 // catalogue's time_dt_absurd / young_modulus_absurd) unless --allow-long.
-TEST_CASE("check prints the planned steps; --allow-long accepts a case beyond 1e9 steps") {
+TEST_CASE("check prints the planned steps, --allow-long accepts a case beyond 1e9 steps") {
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
     const Result ok = seisph_cli("check " + tiny);
     INFO(ok.output);
@@ -577,7 +577,7 @@ TEST_CASE("plugin search path: unsafe libraries and directories, and their ances
 
 // Issue 20 (smaller): --force over an older run that wrote more snapshots left its extra
 // vtk/snap_*.vtu beside the new run's. The run's own outputs are cleared first, nothing else.
-TEST_CASE("--force over a longer run leaves none of its snapshots; other files stay") {
+TEST_CASE("--force over a longer run leaves none of its snapshots, other files stay") {
     const fs::path out = test::temp_dir("force-snaps") / "run";
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
     REQUIRE(seisph_cli("run " + tiny + " --quiet --out " + out.string() +

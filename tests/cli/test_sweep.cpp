@@ -542,8 +542,8 @@ TEST_CASE("sweep: a suite scaled to a target spectrum given as a table: the 90 %
 }
 
 TEST_CASE(
-    "sweep [convergence]: every case at three spacings; study.csv, convergence.csv and the "
-    "report carry the estimates computed from the runs' own summary.json; --no-run") {
+    "sweep [convergence]: every case at three spacings, study.csv, convergence.csv and the "
+    "report carry the estimates computed from the runs' own summary.json, --no-run") {
     const fs::path dir = test::temp_dir("sweep-convergence");
     // Two slopes, each at dx = 1.0, 0.7, 0.5 m (a varying ratio: 1.43 then 1.4), 0.6 s of a
     // short motion: cheap (about 1,000 particles at the finest), and the sliding volumes and
@@ -746,7 +746,7 @@ TEST_CASE(
 // and Ctrl-C exited silently; a rerun started interrupted cases from zero. The sweep forwards
 // the signal, waits for the cases' checkpoints, writes study.csv and exits 143 with a message;
 // the rerun resumes the interrupted cases from their checkpoints.
-TEST_CASE("sweep: SIGTERM stops the running cases with checkpoints; the rerun resumes them") {
+TEST_CASE("sweep: SIGTERM stops the running cases with checkpoints, the rerun resumes them") {
     const fs::path dir = test::temp_dir("sweep-signal");
     const fs::path study =
         write(dir / "s.toml",

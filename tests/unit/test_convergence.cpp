@@ -19,7 +19,7 @@ std::vector<double> power_law(const std::vector<double>& h, double f0, double C,
 }  // namespace
 
 TEST_CASE(
-    "convergence: f0 + C h^p at ratio 2 recovers p and f0 (p = 1, 1.5, 2, 3; C of both signs)") {
+    "convergence: f0 + C h^p at ratio 2 recovers p and f0 (p = 1, 1.5, 2, 3, C of both signs)") {
     const std::vector<double> h = {0.4, 0.2, 0.1};
     for (double p : {1.0, 1.5, 2.0, 3.0})
         for (double C : {0.7, -2.3}) {

@@ -213,7 +213,7 @@ LevelBands level_deposit_bands(const std::string& column, const std::string& tag
 
 TEST_CASE(
     "a level plastic deposit between free-field sides yields beside them as in its centre "
-    "(Drucker-Prager columns); columns held at K0 sigma_v grow a shear band along the sides") {
+    "(Drucker-Prager columns), columns held at K0 sigma_v grow a shear band along the sides") {
     // A level deposit is its own free field, so the soil beside the sides must behave as the
     // soil in the centre. The shaking raises the centre's sigma_xx from K0 sigma_v (0.33) to
     // about 0.8 sigma_v (config header); the Drucker-Prager columns follow it, and the

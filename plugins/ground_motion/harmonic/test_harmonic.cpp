@@ -42,7 +42,7 @@ TEST_CASE("harmonic without ramps: v = A/w (1 - cos w tau), u = A/w (tau - sin(w
 }
 
 TEST_CASE(
-    "harmonic with ramps: v, u are the integrals of a; 2.5-period ramps leave the base at rest") {
+    "harmonic with ramps: v, u are the integrals of a, 2.5-period ramps leave the base at rest") {
     Registry r;
     test::use_build_plugins(r);
     const double A = 1.0, f = 1.25, w = 2 * M_PI * f, D = 10.0, ramp = 2.0;  // f ramp = 2.5

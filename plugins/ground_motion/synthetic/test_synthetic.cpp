@@ -32,7 +32,7 @@ std::vector<double> samples(const GroundMotion& m, double dt = 0.01, double D = 
 }  // namespace
 
 TEST_CASE(
-    "synthetic: the same seed gives the same series, another seed another; PGA is the target") {
+    "synthetic: the same seed gives the same series, another seed another, PGA is the target") {
     Registry r;
     test::use_build_plugins(r);
     const auto a1 = samples(*r.make_ground_motion("synthetic", synthetic(r, 7)));
