@@ -2,23 +2,29 @@
 #include "seisph/sweep.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <pwd.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <toml++/toml.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <future>
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -883,10 +889,14 @@ Bishop bishop_of(const SlopeKey& k) {
 
 // ---- running the cases -------------------------------------------------------------------
 
-std::string overrides_text(const StudyCase& c) {
+std::string overrides_text(const std::vector<Override>& ovs) {
     std::string s;
-    for (const auto& o : c.overrides) s.append(o.key).append("=").append(o.value).append("\n");
+    for (const auto& o : ovs) s.append(o.key).append("=").append(o.value).append("\n");
     return s;
+}
+
+std::string overrides_text(const StudyCase& c) {
+    return overrides_text(c.overrides);
 }
 
 struct Running {
@@ -895,38 +905,56 @@ struct Running {
     std::chrono::steady_clock::time_point start;
 };
 
+// How a case's `seisph run` is started: the executable, the base case, the threads and the
+// plugin directories (the same for every case of a study).
+struct CaseLaunch {
+    std::string exe;
+    std::string base;
+    int threads = 1;
+    std::vector<std::string> plugin_paths;
+    /// The case in its own process group (the local sweep: a Ctrl-C at the terminal reaches
+    /// the sweep only, which forwards it). A Slurm task leaves it in the task's group, so
+    /// that whatever proctrack plugin the cluster uses signals it with the task.
+    bool own_group = true;
+    /// MPI (issue 21 s. 2, second bullet; seisph has no MPI yet): a case that asks for ranks
+    /// would be started through a launcher here, e.g. {"srun", "--ntasks=R",
+    /// "--cpus-per-task=T"} inside its Slurm task; empty: `seisph run` is started directly.
+    std::vector<std::string> launcher;
+};
+
 // A case runs as `seisph run BASE --out DIR --set ...`, or, when it was interrupted with a
 // checkpoint, as `seisph run --resume DIR` (its resolved.toml holds the overrides). Each case is
 // its own process group: a Ctrl-C at the terminal reaches the sweep only, which forwards it once
 // (the case's handler is one-shot: a second SIGINT would end it without its checkpoint).
-pid_t spawn_case(const SweepOptions& opt, const Study& s, const StudyCase& c, const fs::path& dir,
-                 bool resume) {
-    std::vector<std::string> args = {"seisph", "run"};
+pid_t spawn_case(const CaseLaunch& L, const std::string& name, const std::vector<Override>& ovs,
+                 const fs::path& dir, bool resume) {
+    std::vector<std::string> args = L.launcher;
+    args.insert(args.end(), {L.launcher.empty() ? std::string("seisph") : L.exe, "run"});
     if (resume)
         args.insert(args.end(), {"--resume", dir.string()});
     else
-        args.insert(args.end(), {s.base.string(), "--out", dir.string()});
-    args.insert(args.end(), {"--threads", std::to_string(opt.threads), "--quiet"});
+        args.insert(args.end(), {L.base, "--out", dir.string()});
+    args.insert(args.end(), {"--threads", std::to_string(L.threads), "--quiet"});
     if (!resume) args.push_back("--force");
-    for (const auto& p : opt.plugin_paths) args.insert(args.end(), {"--plugin-path", p});
+    for (const auto& p : L.plugin_paths) args.insert(args.end(), {"--plugin-path", p});
     if (!resume)
-        for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o.key + "=" + o.value});
+        for (const auto& o : ovs) args.insert(args.end(), {"--set", o.key + "=" + o.value});
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
-    const std::string log = (dir.parent_path() / (c.name + ".log")).string();
+    const std::string log = (dir.parent_path() / (name + ".log")).string();
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(),
                                      O_WRONLY | O_CREAT | (resume ? O_APPEND : O_TRUNC), 0644);
     posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
     posix_spawn_file_actions_addclose(&fa, STDIN_FILENO);
     pid_t pid = -1;
-    const std::string exe = opt.exe.string();
+    const std::string exe = L.launcher.empty() ? L.exe : L.launcher.front();
     posix_spawnattr_t attr;
     posix_spawnattr_init(&attr);
-    posix_spawnattr_setflags(
-        &attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+    posix_spawnattr_setflags(&attr, (L.own_group ? POSIX_SPAWN_SETPGROUP : 0) |
+                                        POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
     posix_spawnattr_setpgroup(&attr, 0);
     sigset_t none, stop;
     sigemptyset(&none);
@@ -935,11 +963,283 @@ pid_t spawn_case(const SweepOptions& opt, const Study& s, const StudyCase& c, co
     sigaddset(&stop, SIGINT);
     sigaddset(&stop, SIGTERM);
     posix_spawnattr_setsigdefault(&attr, &stop);
-    const int rc = posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), environ);
+    const int rc = L.launcher.empty()
+                       ? posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), environ)
+                       : posix_spawnp(&pid, exe.c_str(), &fa, &attr, argv.data(), environ);
     posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) return -1;
     return pid;
+}
+
+// ---- the Slurm scheduler (issue 21 s. 2) ----------------------------------------------------
+
+/// An executable found on PATH (or the name itself when it holds a '/'), nullopt when none.
+std::optional<fs::path> find_on_path(const std::string& name) {
+    auto usable = [](const fs::path& f) {
+        std::error_code ec;
+        return fs::is_regular_file(f, ec) && access(f.c_str(), X_OK) == 0;
+    };
+    if (name.find('/') != std::string::npos)
+        return usable(name) ? std::optional<fs::path>(name) : std::nullopt;
+    const char* path = std::getenv("PATH");
+    if (!path) return std::nullopt;
+    std::stringstream ss(path);
+    std::string d;
+    while (std::getline(ss, d, ':')) {
+        const fs::path f = fs::path(d.empty() ? "." : d) / name;
+        if (usable(f)) return f;
+    }
+    return std::nullopt;
+}
+
+struct CommandResult {
+    int rc = -1;  ///< exit status, 128 + signal, -1: could not be started
+    std::string out, err;
+};
+
+/// Run a command (found on PATH), stdin from /dev/null, its stdout and stderr captured.
+CommandResult run_command(const std::vector<std::string>& args) {
+    CommandResult r;
+    int po[2], pe[2];
+    if (pipe2(po, O_CLOEXEC) != 0) return r;
+    if (pipe2(pe, O_CLOEXEC) != 0) {
+        close(po[0]), close(po[1]);
+        return r;
+    }
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_adddup2(&fa, po[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&fa, pe[1], STDERR_FILENO);
+    std::vector<std::string> a = args;
+    std::vector<char*> argv;
+    for (auto& s : a) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(po[1]), close(pe[1]);
+    if (rc != 0) {
+        close(po[0]), close(pe[0]);
+        r.err = std::string("cannot start ") + args[0] + ": " + std::strerror(rc);
+        return r;
+    }
+    std::array<pollfd, 2> fds{{{po[0], POLLIN, 0}, {pe[0], POLLIN, 0}}};
+    std::array<std::string*, 2> sink{&r.out, &r.err};
+    int open_n = 2;
+    char buf[4096];
+    while (open_n > 0) {
+        if (poll(fds.data(), fds.size(), -1) < 0) {
+            if (errno == EINTR) continue;
+            break;
+        }
+        for (std::size_t k = 0; k < fds.size(); ++k) {
+            if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+            const ssize_t n = read(fds[k].fd, buf, sizeof buf);
+            if (n > 0) {
+                sink[k]->append(buf, static_cast<std::size_t>(n));
+            } else if (n == 0 || errno != EINTR) {
+                close(fds[k].fd);
+                fds[k].fd = -1;
+                --open_n;
+            }
+        }
+    }
+    for (auto& f : fds)
+        if (f.fd >= 0) close(f.fd);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return r;
+}
+
+std::string trim(std::string s) {
+    const auto b = s.find_first_not_of(" \t\r\n");
+    if (b == std::string::npos) return {};
+    return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
+}
+
+std::string shell_quote(const std::string& s) {
+    std::string q = "'";
+    for (const char ch : s) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return q + "'";
+}
+
+/// The exit code a case's run ended with (DIR/cases/<case>/sweep_exit.txt, written by the
+/// sweep or the Slurm task that ran it), -1 when there is none.
+int read_exit_code(const fs::path& cdir) {
+    const std::string t = trim(read_text(cdir / "sweep_exit.txt"));
+    if (t.empty() || t.find_first_not_of("0123456789") != std::string::npos || t.size() > 4)
+        return -1;
+    return std::stoi(t);
+}
+
+/// Whether a run holds DIR/.seisph.lock now (the files' view of "running").
+bool run_dir_locked(const fs::path& cdir) {
+    const int fd = open((cdir / ".seisph.lock").c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return false;
+    const bool held = flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+    if (!held) flock(fd, LOCK_UN);
+    close(fd);
+    return held;
+}
+
+/// squeue's view of this user's jobs: "JOBID_TASK" -> pending / running / another state
+/// (lower case). nullopt, with the reason in why, when squeue is missing or fails.
+std::optional<std::map<std::string, std::string>> queue_states(std::string& why) {
+    if (!find_on_path("squeue")) {
+        why = "squeue is not on PATH";
+        return std::nullopt;
+    }
+    const passwd* pw = getpwuid(geteuid());
+    const std::string user = pw && pw->pw_name ? pw->pw_name : std::to_string(geteuid());
+    const CommandResult q = run_command({"squeue", "-h", "-r", "-u", user, "-o", "%i|%T"});
+    if (q.rc != 0) {
+        why = "squeue failed (exit " + std::to_string(q.rc) + "): " + trim(q.err);
+        return std::nullopt;
+    }
+    std::map<std::string, std::string> m;
+    std::stringstream ss(q.out);
+    std::string line;
+    while (std::getline(ss, line)) {
+        const auto bar = line.find('|');
+        if (bar == std::string::npos) continue;
+        std::string st = trim(line.substr(bar + 1));
+        std::transform(st.begin(), st.end(), st.begin(),
+                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        if (st == "requeued" || st == "requeue_hold" || st == "requeue_fed") st = "pending";
+        if (st == "completing" || st == "configuring" || st == "signaling" || st == "stage_out" ||
+            st == "resizing")
+            st = "running";
+        if (st == "completed" || st == "failed" || st == "cancelled" || st == "timeout" ||
+            st == "node_fail" || st == "preempted" || st == "boot_fail" || st == "deadline" ||
+            st == "out_of_memory")
+            continue;  // ended: what it left is on disk
+        m[trim(line.substr(0, bar))] = st;
+    }
+    return m;
+}
+
+bool valid_slurm_time(const std::string& t) {
+    static const std::regex re(
+        R"(^(\d+|\d+:\d+|\d+:\d+:\d+|\d+-\d+|\d+-\d+:\d+|\d+-\d+:\d+:\d+|UNLIMITED|INFINITE|unlimited|infinite)$)");
+    return std::regex_match(t, re);
+}
+
+/// The seisph executable itself (the tasks run it on the cluster's nodes).
+std::string self_exe(const fs::path& exe) {
+    std::error_code ec;
+    const fs::path p = exe == "/proc/self/exe" ? fs::read_symlink(exe, ec) : fs::absolute(exe, ec);
+    return ec ? exe.string() : p.string();
+}
+
+/// Write DIR/slurm/array-<n>.toml (the cases of the array, index order) and array-<n>.sbatch
+/// (the batch script), submit it with `sbatch --parsable --array=0-<k-1>`, and record the job
+/// array task of each case in cases/<case>/slurm_job.txt. Returns the job id; throws
+/// std::runtime_error when sbatch fails.
+std::string submit_slurm_array(const SweepOptions& opt, const Study& s, const fs::path& dir,
+                               const std::vector<std::size_t>& sub, const CaseLaunch& L) {
+    const fs::path adir = fs::absolute(dir);
+    const fs::path sdir = adir / "slurm";
+    fs::create_directories(sdir);
+    int seq = 1;
+    while (fs::exists(sdir / ("array-" + std::to_string(seq) + ".sbatch"))) ++seq;
+    const std::string stem = "array-" + std::to_string(seq);
+
+    toml::table t;
+    t.insert("study", s.name);
+    t.insert("exe", L.exe);
+    t.insert("base", L.base);
+    t.insert("threads", L.threads);
+    toml::array pp;
+    for (const auto& p : L.plugin_paths) pp.push_back(fs::absolute(p).string());
+    t.insert("plugin_paths", pp);
+    toml::array cs;
+    for (const std::size_t i : sub) {
+        toml::table c;
+        c.insert("name", s.cases[i].name);
+        c.insert("dir", (adir / "cases" / s.cases[i].name).string());
+        toml::array ov;
+        for (const auto& o : s.cases[i].overrides) ov.push_back(toml::array{o.key, o.value});
+        c.insert("overrides", ov);
+        cs.push_back(c);
+    }
+    t.insert("cases", cs);
+    std::ostringstream tasks;
+    tasks << "# seisph sweep --scheduler slurm: the cases of Slurm job array " << stem
+          << ", in array-index order;\n# each task runs `seisph sweep-task " << stem
+          << ".toml $SLURM_ARRAY_TASK_ID`.\n"
+          << t << "\n";
+    const fs::path tasks_file = sdir / (stem + ".toml");
+    write_file_atomic(tasks_file, tasks.str());
+
+    std::vector<std::string> args = {
+        "sbatch",
+        "--parsable",
+        "--job-name=seisph-" + s.name,
+        "--array=0-" + std::to_string(sub.size() - 1) +
+            (opt.jobs > 0 ? "%" + std::to_string(opt.jobs) : std::string()),
+        "--ntasks=1",
+        "--cpus-per-task=" + std::to_string(L.threads),
+        "--output=" + (sdir / (stem + "_%a.out")).string(),
+        "--chdir=" + fs::current_path().string()};
+    if (opt.partition) args.push_back("--partition=" + *opt.partition);
+    if (opt.time_limit) args.push_back("--time=" + *opt.time_limit);
+    if (opt.account) args.push_back("--account=" + *opt.account);
+    const fs::path script = sdir / (stem + ".sbatch");
+    std::ostringstream sh;
+    sh << "#!/bin/sh\n"
+       << "# Written by `seisph sweep " << opt.study_file.string() << " --scheduler slurm` (study "
+       << s.name << "): one task per unfinished case,\n"
+       << "# submitted as\n#   ";
+    for (const auto& a : args)
+        sh << (a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                   "0123456789-_=/.,:%+") == std::string::npos
+                   ? a
+                   : shell_quote(a))
+           << " ";
+    sh << shell_quote(script.string()) << "\n"
+       << "# Task i runs case i of " << stem << ".toml exactly as the local scheduler runs it:\n"
+       << "#   seisph run BASE --out DIR/cases/<case> --threads " << L.threads
+       << " --quiet --force --set KEY=VALUE ...\n"
+       << "# (or `seisph run --resume` for a case interrupted with a checkpoint), its log in\n"
+       << "# DIR/cases/<case>.log, this task's own lines in " << stem << "_<i>.out. Slurm\n"
+       << "# signals every process of a task (scancel, --time): the case writes its checkpoint\n"
+       << "# and the next `seisph sweep` resumes it.\n"
+       << "# MPI (not in seisph yet): a study asking for ranks would add --ntasks=R above and\n"
+       << "# the task would start its case through srun (CaseLaunch::launcher, sweep.cpp).\n"
+       << "# Cases:\n";
+    for (std::size_t k = 0; k < sub.size(); ++k)
+        sh << "#   " << k << " " << s.cases[sub[k]].name << "\n";
+    sh << "exec " << shell_quote(L.exe) << " sweep-task " << shell_quote(tasks_file.string())
+       << " \"${SLURM_ARRAY_TASK_ID:?not a Slurm array task}\"\n";
+    write_file_atomic(script, sh.str());
+    fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add);
+    args.push_back(script.string());
+
+    const CommandResult r = run_command(args);
+    if (r.rc != 0)
+        throw std::runtime_error("sbatch " + script.string() + " failed (exit " +
+                                 std::to_string(r.rc) + "): " + trim(r.err + " " + r.out));
+    std::string id = trim(r.out);
+    if (const auto nl = id.rfind('\n'); nl != std::string::npos) id = id.substr(nl + 1);
+    id = id.substr(0, id.find(';'));  // "JOBID;CLUSTER"
+    if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
+        throw std::runtime_error("sbatch " + script.string() +
+                                 ": no job id in its output: " + trim(r.out + " " + r.err));
+    for (std::size_t k = 0; k < sub.size(); ++k) {
+        const fs::path cdir = adir / "cases" / s.cases[sub[k]].name;
+        fs::create_directories(cdir);
+        write_file_atomic(cdir / "slurm_job.txt", id + "_" + std::to_string(k) + "\n");
+    }
+    std::ofstream log(sdir / "jobs.txt", std::ios::app);
+    log << id << " " << stem << " " << sub.size() << " task(s):";
+    for (const std::size_t i : sub) log << " " << s.cases[i].name;
+    log << "\n";
+    return id;
 }
 
 struct Row {
@@ -958,6 +1258,10 @@ struct Row {
     double in_d5_95 = NAN, in_tm = NAN, share_after = NAN;
     bool resumed = false;
     bool started = false;  ///< run (or resumed from its checkpoint) by this sweep
+    /// --collect / Slurm: a result on disk from an earlier run with these overrides (a Slurm
+    /// task's, or a failed local one), listed with its status
+    bool from_disk = false;
+    std::string queued;  ///< Slurm: pending / running (squeue), "submitted" (state unknown)
     /// [convergence]: the headline metrics' estimates (metric column name -> estimate)
     std::map<std::string, ConvergenceEstimate> conv;
 };
@@ -1616,6 +1920,32 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
 }  // namespace
 
 int run_sweep(const SweepOptions& opt, Registry& registry) {
+    // The scheduler's options first: a bad one exits 2 before the study is even read.
+    if (opt.scheduler != "local" && opt.scheduler != "slurm")
+        throw InputError("--scheduler " + opt.scheduler + ": must be local or slurm");
+    const bool slurm = opt.scheduler == "slurm";
+    for (const auto& [name, v] :
+         {std::pair{"--partition", &opt.partition}, std::pair{"--time", &opt.time_limit},
+          std::pair{"--account", &opt.account}}) {
+        if (!*v) continue;
+        if (!slurm)
+            throw InputError(std::string(name) + " " + **v +
+                             ": only with --scheduler slurm (it is sbatch's option; the local "
+                             "scheduler runs the cases here)");
+        if ((*v)->empty() || std::any_of((*v)->begin(), (*v)->end(),
+                                         [](unsigned char c) { return c <= 0x20 || c == 0x7f; }))
+            throw InputError(std::string(name) + " '" + **v +
+                             "': must be a non-empty word (no spaces or control characters)");
+    }
+    if (opt.time_limit && !valid_slurm_time(*opt.time_limit))
+        throw InputError("--time " + *opt.time_limit +
+                         ": not a Slurm time limit (minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM, "
+                         "D-HH:MM:SS or UNLIMITED)");
+    const bool collecting = opt.collect || opt.no_run;
+    if (slurm && !collecting && !find_on_path("sbatch"))
+        throw InputError(
+            "--scheduler slurm: sbatch is not on PATH (install Slurm's client commands, e.g. "
+            "Debian's slurm-client, or run the study here with --scheduler local)");
     Study s = load_study(opt.study_file, opt.quick, opt.extra);
     if (opt.threads < 1)
         throw InputError("--threads " + std::to_string(opt.threads) + ": must be >= 1");
@@ -1649,20 +1979,6 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         throw InputError("--out " + dir.string() + ": cannot write there: " + e.what());
     }
 
-    // Limit equilibrium of each distinct slope, alongside the runs.
-    std::map<SlopeKey, std::shared_future<Bishop>> bishop;
-    std::vector<std::optional<SlopeKey>> slope_keys;
-    for (const auto& cs : cases) {
-        slope_keys.push_back(slope_of(cs));
-        if (slope_keys.back() && !bishop.count(*slope_keys.back())) {
-            const SlopeKey k = *slope_keys.back();
-            bishop[k] = std::async(std::launch::deferred, [k] { return bishop_of(k); }).share();
-        }
-    }
-    auto bishop_thread = std::async(std::launch::async, [&] {
-        for (auto& [k, f] : bishop) f.wait();
-    });
-
     std::vector<Row> rows(s.cases.size());
     std::vector<std::size_t> todo;
     std::vector<char> resume(s.cases.size(), 0);  // continue from the case's checkpoint
@@ -1684,7 +2000,145 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                     read_text(cdir / "sweep_started.txt") == overrides_text(s.cases[i]);
         if (!opt.no_run) todo.push_back(i);
     }
-    if (!opt.quiet) {
+
+    // --collect and the Slurm scheduler: what the disk and the queue say about each case that
+    // has not finished ok. A case whose run ended with a result (unstable, left_domain,
+    // failed: its sweep_exit.txt, with these overrides) is final for Slurm, listed with its
+    // status and not resubmitted; one interrupted (scancel, --time) or never run is unfinished.
+    bool no_run = opt.no_run;
+    std::set<std::string> queue_status_names;  // the statuses of cases still in the queue
+    if (slurm || opt.collect) {
+        no_run = true;
+        todo.clear();
+        std::vector<std::size_t> unfinished;
+        bool any_job = false;
+        for (std::size_t i = 0; i < s.cases.size(); ++i) {
+            if (rows[i].resumed) continue;
+            const fs::path cdir = dir / "cases" / s.cases[i].name;
+            const bool same = fs::is_regular_file(cdir / "sweep_started.txt") &&
+                              read_text(cdir / "sweep_started.txt") == overrides_text(s.cases[i]);
+            const int ec = read_exit_code(cdir);
+            const auto sum = read_summary(cdir);
+            const Json* st = sum ? sum->get("status") : nullptr;
+            const bool interrupted =
+                (st && st->string() && *st->string() == "interrupted") || ec == 130 || ec == 143;
+            if (same && ((ec >= 0 && !interrupted) || (sum && interrupted))) {
+                rows[i].from_disk = true;
+                rows[i].exit_code = ec;
+            }
+            if (!(same && ec >= 0 && !interrupted)) unfinished.push_back(i);
+            any_job = any_job || fs::is_regular_file(cdir / "slurm_job.txt");
+        }
+        // The queue, for the unfinished cases submitted before (squeue; else the files: a run
+        // holding its folder's lock is running, any other is "submitted", state unknown).
+        std::string queue_why;
+        std::optional<std::map<std::string, std::string>> queue;
+        if (any_job && !unfinished.empty()) queue = queue_states(queue_why);
+        std::map<std::string, std::vector<std::string>> queued_by_job;  // job -> "case (state)"
+        std::vector<std::size_t> submit;
+        for (const std::size_t i : unfinished) {
+            const fs::path cdir = dir / "cases" / s.cases[i].name;
+            const std::string task = trim(read_text(cdir / "slurm_job.txt"));
+            std::string state;
+            if (!task.empty()) {
+                if (queue) {
+                    if (auto it = queue->find(task); it != queue->end()) state = it->second;
+                } else {
+                    state = run_dir_locked(cdir) ? "running" : "submitted";
+                }
+            } else if (run_dir_locked(cdir)) {
+                state = "running";  // a local sweep's run, in progress
+            }
+            if (!state.empty()) {
+                rows[i].queued = state;
+                rows[i].from_disk = false;
+                queue_status_names.insert(state);
+                queued_by_job[task.substr(0, task.find('_'))].push_back(s.cases[i].name + " (" +
+                                                                        state + ")");
+            } else {
+                submit.push_back(i);
+            }
+        }
+        if (!queue && !queue_why.empty() && !opt.quiet)
+            std::cerr << "seisph sweep: warning: " << queue_why
+                      << ": the state of the submitted cases is read from their folders (a "
+                         "case whose run holds its lock is running; the others are reported "
+                         "as submitted and not resubmitted)\n";
+        auto queued_text = [&] {
+            std::string t;
+            for (const auto& [job, names] : queued_by_job) {
+                t += (t.empty() ? "" : "; ") +
+                     (job.empty() ? std::string("not from Slurm") : "job " + job) + ": ";
+                for (std::size_t k = 0; k < names.size(); ++k) t += (k ? ", " : "") + names[k];
+            }
+            return t;
+        };
+        std::size_t n_queued = 0, n_final = 0, n_before = 0;
+        for (const auto& r : rows) {
+            n_queued += !r.queued.empty();
+            n_final += r.from_disk && r.exit_code >= 0 && r.exit_code != 130 && r.exit_code != 143;
+            n_before += r.resumed;
+        }
+        if (slurm && !collecting && !submit.empty()) {
+            CaseLaunch launch{self_exe(opt.exe), s.base.string(), opt.threads,
+                              opt.plugin_paths,  false,           {}};
+            const std::string id = submit_slurm_array(opt, s, dir, submit, launch);
+            if (!opt.quiet) {
+                std::cerr << "seisph sweep: " << s.name << ": submitted Slurm job array " << id
+                          << ": " << submit.size() << " task(s), " << opt.threads
+                          << " CPU(s) each (";
+                for (std::size_t k = 0; k < submit.size(); ++k)
+                    std::cerr << (k ? ", " : "") << s.cases[submit[k]].name;
+                std::cerr << "); " << n_before << " finished before"
+                          << (n_final ? ", " + std::to_string(n_final) +
+                                            " ended before with a failure (not resubmitted)"
+                                      : std::string())
+                          << (n_queued ? ", still queued: " + queued_text() : std::string())
+                          << "\nseisph sweep: batch script "
+                          << (fs::absolute(dir) / "slurm").string() << "/, case logs in "
+                          << (dir / "cases").string()
+                          << "/<case>.log; when it is done run the same command again, or with "
+                             "--collect, for study.csv and report.md\n";
+            }
+            std::cout << id << "\n";
+            return kExitOk;
+        }
+        if (!opt.quiet) {
+            if (n_queued)
+                std::cerr << "seisph sweep: " << s.name << ": " << n_queued
+                          << " case(s) not finished yet, nothing submitted for them: "
+                          << queued_text() << "\n";
+            if (!collecting && n_final)
+                std::cerr << "seisph sweep: " << s.name << ": " << n_final
+                          << " case(s) ended with a failure in an earlier run and are not "
+                             "resubmitted (remove cases/<case>/ to run one again)\n";
+        }
+    }
+
+    // Limit equilibrium of each distinct slope, alongside the runs.
+    std::map<SlopeKey, std::shared_future<Bishop>> bishop;
+    std::vector<std::optional<SlopeKey>> slope_keys;
+    for (const auto& cs : cases) {
+        slope_keys.push_back(slope_of(cs));
+        if (slope_keys.back() && !bishop.count(*slope_keys.back())) {
+            const SlopeKey k = *slope_keys.back();
+            bishop[k] = std::async(std::launch::deferred, [k] { return bishop_of(k); }).share();
+        }
+    }
+    auto bishop_thread = std::async(std::launch::async, [&] {
+        for (auto& [k, f] : bishop) f.wait();
+    });
+
+    if (!opt.quiet && (slurm || opt.collect)) {
+        std::size_t ok_before = 0, on_disk = 0, in_queue = 0;
+        for (const auto& r : rows)
+            ok_before += r.resumed, on_disk += r.from_disk, in_queue += !r.queued.empty();
+        std::cerr << "seisph sweep: " << s.name << ": " << s.cases.size()
+                  << " cases collected from " << dir.string() << " (" << ok_before
+                  << " finished ok, " << on_disk << " ended otherwise, " << in_queue
+                  << " not finished yet, " << s.cases.size() - ok_before - on_disk - in_queue
+                  << " not run)\n";
+    } else if (!opt.quiet) {
         std::size_t before = 0;
         for (const auto& r : rows) before += r.resumed;
         std::cerr << "seisph sweep: " << s.name << ": " << s.cases.size() << " cases ("
@@ -1701,6 +2155,8 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                   << "), " << jobs << " at a time, " << opt.threads << " thread(s) each -> "
                   << dir.string() << "\n";
     }
+    const CaseLaunch launch{
+        opt.exe.string(), s.base.string(), opt.threads, opt.plugin_paths, true, {}};
     const auto t_start = std::chrono::steady_clock::now();
     std::vector<Running> running;
     std::size_t next = 0, done = 0;
@@ -1721,6 +2177,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             const fs::path cdir = dir / "cases" / s.cases[i].name;
             fs::create_directories(cdir);
             fs::remove(cdir / "sweep_overrides.txt");
+            fs::remove(cdir / "sweep_exit.txt");
             if (!resume[i])
                 fs::remove(cdir / "summary.json");  // a result left from an earlier, failed try
             write_file_atomic(cdir / "sweep_started.txt", overrides_text(s.cases[i]));
@@ -1729,7 +2186,8 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                     std::cerr << "seisph sweep: " << s.cases[i].name
                               << ": resuming from its checkpoint at t = "
                               << fmt(sum->number_at("sim_time_s"), 6) << " s\n";
-            const pid_t pid = spawn_case(opt, s, s.cases[i], cdir, resume[i] != 0);
+            const pid_t pid =
+                spawn_case(launch, s.cases[i].name, s.cases[i].overrides, cdir, resume[i] != 0);
             rows[i].started = true;
             if (pid < 0) {
                 rows[i].status = "not_started";
@@ -1782,6 +2240,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             todo.push_back(i);
             continue;
         }
+        write_file_atomic(cdir / "sweep_exit.txt", std::to_string(r.exit_code) + "\n");
         ++done;
         if (!opt.quiet)
             std::cerr << "seisph sweep: [" << done << "/" << todo.size() << "] " << s.cases[i].name
@@ -1805,8 +2264,13 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             if (b.ok) r.fs = b.fs, r.k_y = b.k_y;
         }
         if (r.status == "not_started") continue;
-        if (opt.no_run && !r.resumed) continue;  // "not_run"
-        if (!r.resumed && !r.started) continue;  // not reached before a signal: "not_run"
+        if (!r.queued.empty()) {  // still in the Slurm queue (or running elsewhere)
+            r.status = r.queued;
+            continue;
+        }
+        if (no_run && !r.resumed && !r.from_disk) continue;  // "not_run"
+        if (!r.resumed && !r.started && !r.from_disk)
+            continue;  // not reached before a signal: "not_run"
         const auto sum = read_summary(cdir);
         if (!sum) {
             r.status = r.exit_code == 2 ? "bad_input" : "failed";
@@ -2483,7 +2947,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     }
     write_file_atomic(dir / "report.md", md.str());
 
-    int failed = 0, unstable = 0, left = 0, ok_n = 0, not_run = 0, interrupted = 0;
+    int failed = 0, unstable = 0, left = 0, ok_n = 0, not_run = 0, interrupted = 0, queued = 0;
     if (run_status.empty())
         for (const auto& r : rows) run_status.push_back(r.status);
     for (const auto& st : run_status) {
@@ -2491,8 +2955,12 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
             ++ok_n;
             continue;
         }
-        if ((opt.no_run || stop_signal) && st == "not_run") {
+        if ((no_run || stop_signal) && st == "not_run") {
             ++not_run;
+            continue;
+        }
+        if (queue_status_names.count(st)) {
+            ++queued;  // pending / running in Slurm: not finished yet, not a failure
             continue;
         }
         if (st == "interrupted") {
@@ -2509,6 +2977,8 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                   << (interrupted ? ", " + std::to_string(interrupted) + " interrupted"
                                   : std::string())
                   << (not_run ? ", " + std::to_string(not_run) + " not run" : std::string())
+                  << (queued ? ", " + std::to_string(queued) + " not finished yet (queued)"
+                             : std::string())
                   << (s.convergence ? " (runs of all levels)" : "") << "; "
                   << (dir / "study.csv").string() << ", " << (dir / "report.md").string() << "\n";
     std::cout << "results: " << (dir / "study.csv").string() << "\n";
@@ -2523,6 +2993,139 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     }
     if (failed > 0 || spawn_failed) return kExitOther;
     return unstable + left > 0 ? kExitNumerical : kExitOk;
+}
+
+// ---- one task of a Slurm job array ---------------------------------------------------------
+
+namespace {
+std::atomic<int> g_task_signal{0};
+extern "C" void on_task_signal(int sig) {
+    g_task_signal.store(sig);
+}
+}  // namespace
+
+int run_sweep_task(const fs::path& tasks_file, long index) {
+    toml::table t;
+    try {
+        t = toml::parse_file(tasks_file.string());
+    } catch (const toml::parse_error& e) {
+        throw InputError(tasks_file.string() + ": " + std::string(e.description()));
+    }
+    auto str = [&](auto n, const std::string& what) {
+        const auto v = n.template value<std::string>();
+        if (!v) throw InputError(tasks_file.string() + ": no " + what);
+        return *v;
+    };
+    const toml::array* cases = t["cases"].as_array();
+    if (!cases || index < 0 || static_cast<std::size_t>(index) >= cases->size())
+        throw InputError(tasks_file.string() + ": no case at array index " + std::to_string(index) +
+                         " (it has " + std::to_string(cases ? cases->size() : 0) + ")");
+    const toml::table* c = (*cases)[static_cast<std::size_t>(index)].as_table();
+    if (!c)
+        throw InputError(tasks_file.string() + ": case " + std::to_string(index) +
+                         " is not a table");
+    const toml::table& cv = *c;
+    CaseLaunch L;
+    L.exe = str(t["exe"], "exe");
+    L.base = str(t["base"], "base");
+    L.threads = static_cast<int>(t["threads"].value_or(int64_t{1}));
+    L.own_group = false;  // Slurm signals the whole task: the case gets scancel's SIGTERM
+    if (const toml::array* pp = t["plugin_paths"].as_array())
+        for (const auto& p : *pp)
+            if (const auto v = p.value<std::string>()) L.plugin_paths.push_back(*v);
+    const std::string name = str(cv["name"], "name of case " + std::to_string(index));
+    const fs::path cdir = str(cv["dir"], "dir of case " + name);
+    std::vector<Override> ovs;
+    if (const toml::array* ov = cv["overrides"].as_array())
+        for (const auto& o : *ov) {
+            const toml::array* kv = o.as_array();
+            if (!kv || kv->size() != 2 || !(*kv)[0].is_string() || !(*kv)[1].is_string())
+                throw InputError(tasks_file.string() + ": case " + name +
+                                 ": an override is not [KEY, VALUE]");
+            ovs.push_back({*(*kv)[0].value<std::string>(), *(*kv)[1].value<std::string>()});
+        }
+    const std::string ov_text = overrides_text(ovs);
+    const std::string jobtag =
+        std::getenv("SLURM_ARRAY_JOB_ID")
+            ? std::string(std::getenv("SLURM_ARRAY_JOB_ID")) + "_" + std::to_string(index)
+            : std::to_string(index);
+    std::cout << "seisph sweep-task " << jobtag << ": case " << name << " -> " << cdir.string()
+              << std::endl;
+
+    const auto status_of = [&] {
+        const auto sum = read_summary(cdir);
+        return sum && sum->get("status") && sum->get("status")->string()
+                   ? *sum->get("status")->string()
+                   : std::string();
+    };
+    if (status_of() == "ok" && read_text(cdir / "sweep_overrides.txt") == ov_text) {
+        std::cout << "seisph sweep-task " << jobtag << ": " << name
+                  << " finished before with these overrides: not run again" << std::endl;
+        return kExitOk;
+    }
+    bool resume = status_of() == "interrupted" && fs::is_regular_file(cdir / "checkpoint.bin") &&
+                  fs::is_regular_file(cdir / "sweep_started.txt") &&
+                  read_text(cdir / "sweep_started.txt") == ov_text;
+
+    // scancel and the time limit signal every process of the task: the case writes its
+    // checkpoint and exits 143 by itself; forwarding the signal would be a second one, which
+    // ends it at once (without the checkpoint). So this process only waits.
+    g_task_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = on_task_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    const auto t0 = std::chrono::steady_clock::now();
+    int code = kExitOther;
+    for (;;) {
+        fs::create_directories(cdir);
+        fs::remove(cdir / "sweep_overrides.txt");
+        fs::remove(cdir / "sweep_exit.txt");
+        if (!resume) fs::remove(cdir / "summary.json");
+        write_file_atomic(cdir / "sweep_started.txt", ov_text);
+        if (resume)
+            std::cout << "seisph sweep-task " << jobtag << ": " << name
+                      << ": resuming from its checkpoint" << std::endl;
+        const pid_t pid = spawn_case(L, name, ovs, cdir, resume);
+        if (pid < 0) {
+            std::cout << "seisph sweep-task " << jobtag << ": " << name << ": cannot start "
+                      << L.exe << std::endl;
+            code = kExitOther;
+            break;
+        }
+        int wstatus = 0;
+        bool told = false;
+        for (;;) {
+            const pid_t w = waitpid(pid, &wstatus, 0);
+            if (w == pid) break;
+            if (w < 0 && errno != EINTR) break;
+            if (const int sig = g_task_signal.load(); sig && !told) {
+                std::cout << "seisph sweep-task " << jobtag << ": "
+                          << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+                          << ": the case has it from Slurm too; waiting for its checkpoint"
+                          << std::endl;
+                told = true;
+            }
+        }
+        code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
+        if (code == kExitBadInput && resume && g_task_signal.load() == 0) {
+            std::cout << "seisph sweep-task " << jobtag << ": " << name
+                      << ": its checkpoint could not be resumed (see its log); running it again "
+                         "from the start"
+                      << std::endl;
+            resume = false;
+            continue;
+        }
+        break;
+    }
+    if (code == 0) write_file_atomic(cdir / "sweep_overrides.txt", ov_text);
+    write_file_atomic(cdir / "sweep_exit.txt", std::to_string(code) + "\n");
+    std::cout << "seisph sweep-task " << jobtag << ": " << name << ": exit " << code << " after "
+              << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                     4)
+              << " s (log: " << (cdir.parent_path() / (name + ".log")).string() << ")" << std::endl;
+    return code;
 }
 
 }  // namespace seisph

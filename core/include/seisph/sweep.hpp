@@ -159,6 +159,14 @@ struct SweepOptions {
     std::vector<Override> extra;
     std::vector<std::string> plugin_paths;
     std::filesystem::path exe = "/proc/self/exe";  ///< the seisph executable the cases run with
+    /// "local" (the cases run here, --jobs at a time) or "slurm": one Slurm job array of the
+    /// unfinished cases is submitted with sbatch and run_sweep returns at once (issue 21 s. 2).
+    std::string scheduler = "local";
+    /// sbatch's --partition, --time and --account (only with scheduler "slurm").
+    std::optional<std::string> partition, time_limit, account;
+    /// Run and submit nothing: study.csv, the plots and report.md from the cases on disk, with
+    /// the status of each (cases still queued in Slurm: pending / running).
+    bool collect = false;
 };
 
 /// Validate every case (InputError before anything runs), run the cases that have no
@@ -166,5 +174,12 @@ struct SweepOptions {
 /// Returns 0 when every case finished, 3 when some failed numerically (they are in the table
 /// with their status), 1 when a case could not be run at all.
 int run_sweep(const SweepOptions& opt, Registry& registry);
+
+/// One task of a Slurm job array written by run_sweep with scheduler "slurm" (`seisph
+/// sweep-task TASKS.toml INDEX`): runs case INDEX of the tasks file as the local scheduler runs
+/// it (the same `seisph run` command line, output folder and log; resumed from its checkpoint
+/// when it was interrupted), records its exit code and returns it. A case that finished
+/// before is not run again.
+int run_sweep_task(const std::filesystem::path& tasks_file, long index);
 
 }  // namespace seisph
