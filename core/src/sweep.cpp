@@ -2113,6 +2113,37 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                           << " case(s) ended with a failure in an earlier run and are not "
                              "resubmitted (remove cases/<case>/ to run one again)\n";
         }
+    } else if (!todo.empty()) {
+        // The local scheduler never runs a case that a Slurm job array of this study still
+        // has queued or running: it is left to the array (and listed as such).
+        bool any_job = false;
+        for (const std::size_t i : todo)
+            any_job =
+                any_job || fs::is_regular_file(dir / "cases" / s.cases[i].name / "slurm_job.txt");
+        if (any_job) {
+            std::string why;
+            const auto queue = queue_states(why);
+            std::vector<std::size_t> keep;
+            for (const std::size_t i : todo) {
+                const fs::path cdir = dir / "cases" / s.cases[i].name;
+                const std::string task = trim(read_text(cdir / "slurm_job.txt"));
+                std::string state;
+                if (!task.empty() && queue) {
+                    if (auto it = queue->find(task); it != queue->end()) state = it->second;
+                } else if (!task.empty() && run_dir_locked(cdir)) {
+                    state = "running";
+                }
+                if (state.empty()) {
+                    keep.push_back(i);
+                    continue;
+                }
+                rows[i].queued = state;
+                queue_status_names.insert(state);
+                std::cerr << "seisph sweep: " << s.cases[i].name << ": " << state
+                          << " in Slurm (task " << task << "): left to it, not run here\n";
+            }
+            todo = keep;
+        }
     }
 
     // Limit equilibrium of each distinct slope, alongside the runs.
@@ -3062,6 +3093,12 @@ int run_sweep_task(const fs::path& tasks_file, long index) {
         std::cout << "seisph sweep-task " << jobtag << ": " << name
                   << " finished before with these overrides: not run again" << std::endl;
         return kExitOk;
+    }
+    if (run_dir_locked(cdir)) {
+        std::cout << "seisph sweep-task " << jobtag << ": " << name
+                  << " is being run by another process (it holds " << cdir.string()
+                  << "/.seisph.lock): not run here" << std::endl;
+        return kExitOther;
     }
     bool resume = status_of() == "interrupted" && fs::is_regular_file(cdir / "checkpoint.bin") &&
                   fs::is_regular_file(cdir / "sweep_started.txt") &&
