@@ -1,0 +1,181 @@
+#!/bin/bash
+# A private one-node Slurm cluster on localhost for the Slurm scheduler's test (issue 21 s. 2):
+#
+#   tests/cli/slurm_cluster.sh start DIR [WATCH_PID]   # munged, slurmctld, slurmd; prints SLURM_CONF=...
+#   tests/cli/slurm_cluster.sh stop DIR                # cancels its jobs, stops the daemons it started
+#
+# Everything lives in DIR (a new, short path: munge's socket must fit in 108 bytes): a fresh
+# munge key and socket, a slurm.conf generated from this machine (`slurmd -C`: hostname, CPUs,
+# memory) with two free ports, state, spool and logs. No cgroups (proctrack/linuxproc,
+# task/none), no accounting, the daemons run as the calling user (root on the test machines:
+# slurmd must be root to start jobs as their user). Nothing outside DIR is read or written, so
+# it runs beside a real Slurm or munge. With WATCH_PID, a watchdog stops the cluster when that
+# process ends (the test killed by a timeout leaves no daemons behind).
+#
+# Exit status of start: 0 and the line SLURM_CONF=DIR/slurm.conf when the node is idle and
+# accepts jobs; otherwise 1 with the reason (and the tail of the daemon's log), after stopping
+# whatever it started.
+set -u
+
+die() {
+  echo "slurm_cluster: $*" >&2
+  exit 1
+}
+
+cmd="${1:-}"
+dir="${2:-}"
+[ -n "$cmd" ] && [ -n "$dir" ] || die "usage: $0 start|stop DIR [WATCH_PID]"
+
+stop_cluster() {
+  local d="$1"
+  [ -f "$d/slurm.conf" ] && export SLURM_CONF="$d/slurm.conf"
+  # The watchdog first (it would run this again), then the jobs, then the daemons.
+  if [ -f "$d/watchdog.pid" ]; then
+    local w
+    w=$(cat "$d/watchdog.pid")
+    [ "$w" != "$$" ] && kill "$w" 2>/dev/null
+    rm -f "$d/watchdog.pid"
+  fi
+  if [ -f "$d/slurmctld.pid" ] && kill -0 "$(cat "$d/slurmctld.pid")" 2>/dev/null; then
+    scancel --user="$(id -un)" >/dev/null 2>&1
+    for _ in $(seq 1 40); do
+      [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break
+      sleep 0.5
+    done
+  fi
+  local name p
+  for name in slurmd slurmctld munged; do
+    [ -f "$d/$name.pid" ] || continue
+    p=$(cat "$d/$name.pid")
+    [ -n "$p" ] || continue
+    kill -TERM "$p" 2>/dev/null || { rm -f "$d/$name.pid"; continue; }
+    for _ in $(seq 1 40); do
+      kill -0 "$p" 2>/dev/null || break
+      sleep 0.25
+    done
+    kill -0 "$p" 2>/dev/null && kill -KILL "$p" 2>/dev/null
+    rm -f "$d/$name.pid"
+  done
+  return 0
+}
+
+if [ "$cmd" = stop ]; then
+  stop_cluster "$dir"
+  exit 0
+fi
+[ "$cmd" = start ] || die "unknown command '$cmd' (start or stop)"
+watch="${3:-}"
+
+for c in munged slurmctld slurmd sbatch squeue scancel sinfo; do
+  command -v "$c" >/dev/null 2>&1 ||
+    die "$c not found: install Debian's slurm-wlm and munge (make test installs them)"
+done
+mkdir -p "$dir" || die "cannot create $dir"
+dir=$(cd "$dir" && pwd)
+sock="$dir/munge/munge.socket"
+[ ${#sock} -lt 100 ] || die "$dir: path too long for munge's socket ($sock)"
+# munge insists that nobody else can write where its key and socket are
+chmod 755 "$dir"
+mkdir -p "$dir/munge" "$dir/state" "$dir/spool" "$dir/log" || die "cannot populate $dir"
+chmod 700 "$dir/munge" "$dir/state" "$dir/spool"
+
+fail() {
+  echo "slurm_cluster: $*" >&2
+  local f
+  for f in "$dir/munge/munged.log" "$dir/log/slurmctld.log" "$dir/log/slurmd.log"; do
+    [ -s "$f" ] && { echo "--- tail of $f" >&2; tail -n 15 "$f" >&2; }
+  done
+  stop_cluster "$dir"
+  exit 1
+}
+
+# A free TCP port: none of the listening sockets (/proc/net/tcp, tcp6) has it.
+used_ports=$(cat /proc/net/tcp /proc/net/tcp6 2>/dev/null | awk 'NR > 1 { split($2, a, ":"); print a[2] }' | sort -u)
+free_port() {
+  local p hex
+  for _ in $(seq 1 200); do
+    p=$((20000 + RANDOM % 30000))
+    hex=$(printf '%04X' "$p")
+    echo "$used_ports" | grep -qx "$hex" && continue
+    [ "$p" = "${1:-}" ] && continue
+    echo "$p"
+    return 0
+  done
+  return 1
+}
+ctld_port=$(free_port) || fail "no free TCP port found"
+d_port=$(free_port "$ctld_port") || fail "no free TCP port found"
+
+# munge: its own key, socket, log, pid and seed files
+dd if=/dev/urandom of="$dir/munge/munge.key" bs=1024 count=1 status=none || fail "cannot write the munge key"
+chmod 400 "$dir/munge/munge.key"
+munged --force --socket="$sock" --key-file="$dir/munge/munge.key" \
+  --log-file="$dir/munge/munged.log" --pid-file="$dir/munged.pid" \
+  --seed-file="$dir/munge/munged.seed" >"$dir/log/munged.out" 2>&1 ||
+  fail "munged did not start: $(cat "$dir/log/munged.out")"
+for _ in $(seq 1 40); do [ -S "$sock" ] && break; sleep 0.25; done
+[ -S "$sock" ] || fail "munged started but its socket $sock did not appear"
+munge -S "$sock" -n 2>/dev/null | unmunge -S "$sock" >/dev/null 2>&1 ||
+  fail "munge cannot encode and decode a credential through $sock"
+
+user=$(id -un)
+host=$(hostname -s)
+node=$(slurmd -C 2>/dev/null | head -n 1 | sed 's/ UpTime=[^ ]*//')
+case "$node" in
+  NodeName=*) ;;
+  *) fail "slurmd -C did not describe this node: $(slurmd -C 2>&1 | head -n 3)" ;;
+esac
+cat >"$dir/slurm.conf" <<EOF
+# Generated by tests/cli/slurm_cluster.sh for seisph's Slurm test: one node, this machine.
+ClusterName=seisphtest
+SlurmctldHost=$host(127.0.0.1)
+SlurmUser=$user
+SlurmdUser=$user
+SlurmctldPort=$ctld_port
+SlurmdPort=$d_port
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$sock
+StateSaveLocation=$dir/state
+SlurmdSpoolDir=$dir/spool
+SlurmctldPidFile=$dir/slurmctld.pid
+SlurmdPidFile=$dir/slurmd.pid
+SlurmctldLogFile=$dir/log/slurmctld.log
+SlurmdLogFile=$dir/log/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+SchedulerType=sched/builtin
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+MpiDefault=none
+ReturnToService=2
+SlurmdTimeout=60
+InactiveLimit=0
+KillWait=30
+MinJobAge=600
+$node NodeAddr=127.0.0.1 State=UNKNOWN
+PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+EOF
+export SLURM_CONF="$dir/slurm.conf"
+
+slurmctld >"$dir/log/slurmctld.out" 2>&1 || fail "slurmctld did not start: $(cat "$dir/log/slurmctld.out")"
+for _ in $(seq 1 60); do sinfo -h >/dev/null 2>&1 && break; sleep 0.5; done
+sinfo -h >/dev/null 2>&1 || fail "slurmctld does not answer on port $ctld_port: $(sinfo -h 2>&1 | head -n 2)"
+slurmd >"$dir/log/slurmd.out" 2>&1 || fail "slurmd did not start: $(cat "$dir/log/slurmd.out")"
+state=""
+for _ in $(seq 1 120); do
+  state=$(sinfo -h -N -o %t 2>/dev/null | head -n 1)
+  [ "$state" = idle ] && break
+  sleep 0.5
+done
+[ "$state" = idle ] || fail "the node did not become idle (sinfo says '$state')"
+
+if [ -n "$watch" ]; then
+  # Detached from the caller's session: stops the cluster once WATCH_PID has gone.
+  setsid bash -c 'while kill -0 '"$watch"' 2>/dev/null; do sleep 2; done; exec "$0" stop "$1"' \
+    "$(cd "$(dirname "$0")" && pwd)/$(basename "$0")" "$dir" </dev/null >/dev/null 2>&1 &
+  echo $! >"$dir/watchdog.pid"
+fi
+echo "SLURM_CONF=$SLURM_CONF"
