@@ -143,7 +143,7 @@ TEST_CASE("sweep --scheduler slurm: bad scheduler options exit 2 before anything
 // sbatch and squeue stood in for by scripts: the sbatch command line, the queue's view of each
 // case, the local scheduler leaving queued cases to Slurm, sweep-task by hand, a failing sbatch.
 TEST_CASE(
-    "sweep --scheduler slurm with stand-in sbatch and squeue: the command line, the queue, "
+    "sweep --scheduler slurm with stand-in sbatch and squeue: the command line and the queue and "
     "sweep-task") {
     const fs::path dir = test::temp_dir("slurm-fake");
     const fs::path bin = dir / "bin";
@@ -280,7 +280,7 @@ TEST_CASE(
 
 TEST_CASE(
     "slurm: the quick slope study through a real Slurm (slurmctld + slurmd + munged on "
-    "localhost) gives the local sweep's study.csv; a task cancelled with scancel is all the "
+    "localhost) gives the local sweep's study.csv and a task cancelled with scancel is all the "
     "rerun submits") {
     const auto t_test = std::chrono::steady_clock::now();
     const fs::path dir = test::temp_dir("slurm");
@@ -329,29 +329,33 @@ TEST_CASE(
     for (const auto& n : names) CHECK(tasks1.find("name = '" + n + "'") != std::string::npos);
     CHECK(!fs::exists(out / "study.csv"));  // nothing collected yet
 
-    // Task 1 (40deg_shaken) cancelled mid-run: once its run holds its folder, scancel it.
+    // Task 1 (40deg_shaken, 7-17 s on one core) cancelled mid-run: once its `seisph run` holds
+    // its folder's lock (its signal handlers are set up right after), scancel it.
     const std::string victim = names[1];
     bool running = false;
-    for (int k = 0; k < 600 && !running; ++k) {
-        running = queued(job).find(job + "_1 RUNNING") != std::string::npos &&
-                  fs::exists(out / "cases" / (victim + ".log"));
-        if (!running) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    for (int k = 0; k < 1200 && !running; ++k) {
+        running = fs::exists(out / "cases" / victim / ".seisph.lock") &&
+                  queued(job).find(job + "_1 RUNNING") != std::string::npos;
+        if (!running) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     REQUIRE_MESSAGE(running, "task " << job << "_1 never ran: " << queued(job));
-    std::this_thread::sleep_for(std::chrono::seconds(2));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    REQUIRE_MESSAGE(!fs::exists(out / "cases" / victim / "summary.json"),
+                    victim << " finished before it could be cancelled");
+    REQUIRE(sh("scancel " + job + "_1").code == 0);
     {
-        // While the array runs: --collect lists what is queued and what is not there yet.
+        // While the array runs: --collect lists what is still queued (task 3 cannot have
+        // finished yet: it starts once two of the tasks before it have ended).
         const Result c = sweep_cli(study.string() + " --quick --collect --out " + out.string());
         INFO(c.output);
         CHECK(c.code == 0);
         CHECK(c.output.find("not finished yet") != std::string::npos);
-        CHECK(c.output.find(victim + " (running)") != std::string::npos);
         const Table t = read_csv(out / "study.csv");
         REQUIRE(t.size() == 5);
-        CHECK(t[2][0] == victim);
-        CHECK(t[2][3] == "running");  // case, angle_deg, shaking, status
+        CHECK(t[4][0] == names[3]);
+        CHECK((t[4][3] == "pending" || t[4][3] == "running"));  // case, angle_deg, shaking, status
+        CHECK(c.output.find(names[3] + " (" + t[4][3] + ")") != std::string::npos);
     }
-    REQUIRE(sh("scancel " + job + "_1").code == 0);
     REQUIRE_MESSAGE(wait_done(job, 200), "job " << job << " still queued: " << queued(job));
     {
         INFO(test::read_file(out / "slurm/array-1_1.out"));
