@@ -60,7 +60,7 @@ seisph_add_test(sweep_tests SOURCES cli/test_sweep.cpp)
 seisph_add_test(robustness_tests SOURCES cli/test_checkpoint.cpp cli/test_stress.cpp)
 # seisph sweep --scheduler slurm (issue 21 s. 2) against a real Slurm: slurm_cluster.sh starts
 # munged, slurmctld and slurmd on localhost (Debian's slurm-wlm and munge, in the Makefile's
-# PACKAGES); the test fails, saying why, where they cannot start. About 1-2 minutes on 2 cores.
+# PACKAGES); the test fails, saying why, where they cannot start. 50-80 s on 2 cores.
 seisph_add_test(slurm_tests SOURCES cli/test_slurm.cpp)
 
 # The out-of-tree plugin SDK (install, find_package(seisph), seisph_add_plugin, --plugin-path).
