@@ -64,6 +64,10 @@ seisph_add_test(cli_tests LABEL fast SOURCES cli/test_cli.cpp cli/test_bench.cpp
 # seisph sweep: the quick slope study (about a minute on 2 cores), resume, bad study files.
 seisph_add_test(sweep_tests LABEL slow SOURCES cli/test_sweep.cpp)
 seisph_add_test(robustness_tests LABEL fast SOURCES cli/test_checkpoint.cpp cli/test_stress.cpp)
+# seisph sweep --scheduler slurm (issue 21 s. 2) against a real Slurm: slurm_cluster.sh starts
+# munged, slurmctld and slurmd on localhost (Debian's slurm-wlm and munge, in the Makefile's
+# PACKAGES); the test fails, saying why, where they cannot start. 50-80 s on 2 cores.
+seisph_add_test(slurm_tests LABEL slow SOURCES cli/test_slurm.cpp)
 
 # The out-of-tree plugin SDK (install, find_package(seisph), seisph_add_plugin, --plugin-path).
 add_test(NAME "sdk: an out-of-tree plugin builds against the installed SDK and runs"
@@ -74,6 +78,7 @@ set_tests_properties("sdk: an out-of-tree plugin builds against the installed SD
 add_test(NAME "test names: every doctest case runs under ctest (no ';' in a name)"
   COMMAND ${PROJECT_SOURCE_DIR}/tests/check_test_names.sh
     $<TARGET_FILE:unit_tests> $<TARGET_FILE:plugin_tests> $<TARGET_FILE:verification_tests>
-    $<TARGET_FILE:cli_tests> $<TARGET_FILE:sweep_tests> $<TARGET_FILE:robustness_tests>)
+    $<TARGET_FILE:cli_tests> $<TARGET_FILE:sweep_tests> $<TARGET_FILE:robustness_tests>
+    $<TARGET_FILE:slurm_tests>)
 set_tests_properties("test names: every doctest case runs under ctest (no ';' in a name)"
   PROPERTIES LABELS fast)
