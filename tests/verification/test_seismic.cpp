@@ -59,8 +59,8 @@ TEST_CASE("Tang slope (shortened): PGA amplification in 1.0-2.5 and increasing w
     const double crest = amp->find("crest")->number(), low = amp->find("y010")->number();
     CHECK(std::abs(crest - 2.0) / 2.0 < 0.15);
     // At 10 cm the shortened dx = 0.02 m run amplifies about 1.0, against the model test's 1.4
-    // (the paper's own SPH: 1.2): the low monitor sits two spacings above the fixity base,
-    // where the base motion still dominates. Not met yet.
+    // (the paper's own SPH: 1.2); the low monitor sits five spacings above the fixity base.
+    // Why it barely amplifies is open. Not met yet.
     test::known_shortfall(std::abs(low - 1.4) / 1.4 < 0.15,
                           "Tang slope PGA amplification at 10 cm " + std::to_string(low) +
                               " against the model test's 1.4 +- 15 %");
