@@ -34,7 +34,7 @@ target_include_directories(seisph-core PUBLIC
 target_compile_definitions(seisph-core PUBLIC SEISPH_DIM=${SEISPH_DIM})
 target_link_libraries(seisph-core
   PUBLIC OpenMP::OpenMP_CXX
-  PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ${CMAKE_DL_LIBS})
+  PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG Eigen3::Eigen ${CMAKE_DL_LIBS})
 set_target_properties(seisph-core PROPERTIES OUTPUT_NAME seisph-core)
 
 # One file per command (cli/cmd_<name>.cpp registers itself); new commands need no edit here.

@@ -587,6 +587,10 @@ Case parse_case(const std::string& text, const std::string& source,
             }
             const std::string shape = r.string(
                 string_param("shape", "rectangle", {"rectangle", "polygon", "slope"}, "geometry"));
+            if (kDim == 3 && shape != "rectangle")
+                r.fail("shape", "\"" + shape +
+                                    "\" is 2D only: 3D bodies are boxes for now (shape = "
+                                    "\"rectangle\" with min and max of three numbers)");
             if (shape == "slope") {
                 // A generated slope (issue 5): toe on the left, see seisph/geometry.hpp.
                 const double H =
@@ -609,7 +613,14 @@ Case parse_case(const std::string& text, const std::string& source,
                 const Vec hi = r.vec(reals_param("max", "m", std::nullopt, kDim, "upper corner"));
                 for (int d = 0; d < kDim; ++d)
                     if (!(hi[d] > lo[d])) r.fail("max", "must exceed min in every coordinate");
-                b.polygon = {{lo[0], lo[1]}, {hi[0], lo[1]}, {hi[0], hi[1]}, {lo[0], hi[1]}};
+                if constexpr (kDim == 2)
+                    b.polygon = {{lo[0], lo[1]}, {hi[0], lo[1]}, {hi[0], hi[1]}, {lo[0], hi[1]}};
+                else  // a box: its eight corners (seisph/geometry.hpp)
+                    for (int k = 0; k < 8; ++k) {
+                        Vec v;
+                        for (int d = 0; d < kDim; ++d) v[d] = (k >> d) & 1 ? hi[d] : lo[d];
+                        b.polygon.push_back(v);
+                    }
             } else {
                 b.polygon = read_polygon(r, "vertices");
                 // read_polygon checks the vertices itself: write them into the resolved case too,
@@ -763,10 +774,16 @@ Case parse_case(const std::string& text, const std::string& source,
             auto p = r.table("velocity_pulse");
             c.initial.pulse = true;
             const std::string axis = p.string(
-                string_param("axis", "x", {"x", "y", "z"}, "velocity component and direction"));
+                string_param("axis", "x", {"x", "y", "z"}, "direction the pulse varies along"));
             c.initial.pulse_axis = axis[0] - 'x';
             if (c.initial.pulse_axis >= kDim)
                 p.fail("axis", "\"" + axis + "\": no such axis in this dimension");
+            const std::string comp = p.string(string_param(
+                "component", axis, {"x", "y", "z"},
+                "velocity component (default the axis: a P wave; across it: an S wave)"));
+            c.initial.pulse_component = comp[0] - 'x';
+            if (c.initial.pulse_component >= kDim)
+                p.fail("component", "\"" + comp + "\": no such axis in this dimension");
             c.initial.pulse_centre =
                 p.real(real_param("centre", "m", std::nullopt, "centre of the Gaussian pulse"));
             c.initial.pulse_width =
@@ -841,7 +858,7 @@ Case parse_case(const std::string& text, const std::string& source,
         auto r = top.table("verification");
         c.verification.kind =
             r.string(string_param("kind", "none",
-                                  {"none", "geostatic", "p_wave", "cantilever_period",
+                                  {"none", "geostatic", "p_wave", "s_wave", "cantilever_period",
                                    "harmonic_amplification", "resonance"},
                                   "closed-form check run after the case"));
         c.verification.tolerance =
@@ -855,7 +872,7 @@ Case parse_case(const std::string& text, const std::string& source,
                            "\"" + n + "\" is not a monitor of this case ([monitors." + n + "])");
             }
         };
-        if (c.verification.kind == "p_wave") {
+        if (c.verification.kind == "p_wave" || c.verification.kind == "s_wave") {
             auto m = r.value(
                 strings_param("monitors", std::nullopt, {}, "two monitors along the wave path"));
             c.verification.monitors = std::get<std::vector<std::string>>(m);

@@ -12,6 +12,8 @@
 #include <numbers>
 #include <sstream>
 
+#include <Eigen/Dense>
+
 #include "engine_internal.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/motion.hpp"
@@ -353,7 +355,6 @@ struct Eq11Pairs {
 template <class Shape>
 void Engine::correction_matrices() {
     ScopedTimer timer{stats_.timers.seconds[PhaseTimers::interactions]};
-    static_assert(kDim == 2, "the 2x2 inverse is written for 2D");
     const KernelT<Shape> K(h_);
     const double sup2 = K.support() * K.support();
     const std::size_t n = ps_.owned();
@@ -361,10 +362,31 @@ void Engine::correction_matrices() {
     for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
     const double* rho = ps_.data(f_rho_);
     const double* m = ps_.data(f_mass_);
-    double* B[4];
-    for (int k = 0; k < 4; ++k) B[k] = ps_.data(f_kc_, k);
+    double* B[kDim * kDim];
+    for (int k = 0; k < kDim * kDim; ++k) B[k] = ps_.data(f_kc_, k);
     const std::uint32_t* off = search_->list().offset.data();
     const std::uint32_t* nbr = search_->list().index.data();
+    if constexpr (kDim == 3) {  // second_order_correction is refused in 3D (setup_stabilisation)
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            double C[3][3] = {};
+            for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+                const std::uint32_t j = nbr[k];
+                double d[3], r2 = 0;
+                for (int c = 0; c < 3; ++c) d[c] = x[c][i] - x[c][j], r2 += d[c] * d[c];
+                if (r2 >= sup2) continue;
+                const double w = -m[j] / rho[j] * K.F(std::sqrt(r2));
+                for (int p = 0; p < 3; ++p)
+                    for (int q = p; q < 3; ++q) C[p][q] += w * d[p] * d[q];
+            }
+            C[1][0] = C[0][1], C[2][0] = C[0][2], C[2][1] = C[1][2];
+            double inv[3][3] = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}};
+            sph::invert_correction(C, inv);  // the identity where C is singular
+            for (int p = 0; p < 3; ++p)
+                for (int q = 0; q < 3; ++q) B[3 * p + q][i] = inv[p][q];
+        }
+        return;
+    } else {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         double C[2][2] = {};
@@ -397,6 +419,7 @@ void Engine::correction_matrices() {
             for (int bc = 0; bc < 3; ++bc)
                 for (int d = 0; d < 2; ++d) so_T_[6 * i + 2 * bc + d] = T[bc][d];
         }
+    }
     }
 }
 
@@ -539,6 +562,29 @@ void Engine::second_order_rates() {
     }
 }
 
+namespace {
+// g = C^-T grad W at particle i, B the row-major C^-1 fields (4 in 2D, 9 in 3D).
+template <int D>
+inline void corrected_gradient_at(double (&g)[D], const double* const* B, std::size_t i,
+                                  const double (&gw)[D]) {
+    if constexpr (D == 2) {
+        sph::corrected_kernel_gradient(g, B[0][i], B[1][i], B[2][i], B[3][i], gw);
+    } else {
+        double Bi[9];
+        for (int c = 0; c < 9; ++c) Bi[c] = B[c][i];
+        sph::corrected_kernel_gradient(g, Bi, gw);
+    }
+}
+// T += f^n (R_i + R_j), R_j from the artificial-stress fields (3 in 2D, 6 in 3D).
+template <int D, int NR>
+inline void add_artificial_stress_of(double (&T)[D][D], double fn, const double (&Ri)[NR],
+                                     const double* const* R, std::uint32_t j) {
+    double Rj[NR];
+    for (int c = 0; c < NR; ++c) Rj[c] = R[c][j];
+    sph::add_artificial_stress(T, fn, Ri, Rj);
+}
+}  // namespace
+
 // Pass 1 (forces): paper eq. 5 from the stress at t_n, with Monaghan's artificial viscosity
 // and, when on, the Monaghan (2000) / Gray et al. (2001) artificial stress
 // sum_j m_j f_ij^n (R_i + R_j) grad W, f_ij = W(r_ij)/W(dx). The kernel factor F(r_ij) of
@@ -567,13 +613,14 @@ void Engine::forces() {
     const double* m = ps_.data(f_mass_);
     const double* s[6] = {};
     for (int k = 0; k < kStressComponents; ++k) s[k] = ps_.data(f_stress_, k);
-    const double* R[3] = {};
+    constexpr int nR = kDim == 2 ? 3 : 6;  // artificial stress: xx yy xy, or the Voigt six
+    const double* R[nR] = {};
     if constexpr (ArtificialStress)
-        for (int k = 0; k < 3; ++k) R[k] = ps_.data(f_art_, k);
+        for (int k = 0; k < nR; ++k) R[k] = ps_.data(f_art_, k);
     const Eq11Pairs pm(ps_, f_beta_, f_wdist_, f_normal_);
-    const double* B[4] = {};
+    const double* B[kDim * kDim] = {};
     if constexpr (Corrected)
-        for (int k = 0; k < 4; ++k) B[k] = ps_.data(f_kc_, k);
+        for (int k = 0; k < kDim * kDim; ++k) B[k] = ps_.data(f_kc_, k);
     const double* as_tab = as_table_.data();
     const double as_inv_dr = as_dr_ > 0 ? 1.0 / as_dr_ : 0.0;
     const Kind* kind = ps_.kind.data();
@@ -595,8 +642,13 @@ void Engine::forces() {
         for (int p = 0; p < kDim; ++p)
             for (int q = 0; q < kDim; ++q)
                 si[p][q] = (SO ? SO[4 * i + 2 * p + q] : s[kVoigt[p][q]][i]) * iri2;
-        double Ri[3] = {};
-        if constexpr (ArtificialStress) Ri[0] = R[0][i], Ri[1] = R[1][i], Ri[2] = R[2][i];
+        double Ri[nR] = {};
+        if constexpr (ArtificialStress) {
+            if constexpr (kDim == 2)
+                Ri[0] = R[0][i], Ri[1] = R[1][i], Ri[2] = R[2][i];
+            else
+                for (int c = 0; c < nR; ++c) Ri[c] = R[c][i];
+        }
         for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
             const std::uint32_t j = nbr[k];
             double dx[kDim], r2 = 0;
@@ -619,9 +671,9 @@ void Engine::forces() {
             double t_c[kDim] = {};  // corrected stress terms (Corrected only)
             if constexpr (Corrected) {
                 // g = C^-T grad W (B row-major C^-1): the gradient rates() uses for L = L~ C^-1
-                double gi[2], gj[2], sj[2][2];
-                sph::corrected_kernel_gradient(gi, B[0][i], B[1][i], B[2][i], B[3][i], gw);
-                sph::corrected_kernel_gradient(gj, B[0][j], B[1][j], B[2][j], B[3][j], gw);
+                double gi[kDim], gj[kDim], sj[kDim][kDim];
+                corrected_gradient_at(gi, B, i, gw);
+                corrected_gradient_at(gj, B, j, gw);
                 for (int p = 0; p < kDim; ++p)
                     for (int q = 0; q < kDim; ++q)
                         sj[p][q] = SO ? SO[4 * j + 2 * p + q] : s[kVoigt[p][q]][j];
@@ -636,8 +688,7 @@ void Engine::forces() {
             }
             if constexpr (ArtificialStress) {
                 const double fn = sph::interpolate_table(as_tab, r * as_inv_dr);
-                const double Rj[3] = {R[0][j], R[1][j], R[2][j]};
-                sph::add_artificial_stress(T, fn, Ri, Rj);
+                add_artificial_stress_of(T, fn, Ri, R, j);
             }
             sph::momentum_pair(ai, mj, T, pi_ij, t_c, gw);
         }
@@ -672,9 +723,9 @@ void Engine::rates() {
     const double eps_x = case_.stabilisation.xsph;
     const bool correct = case_.gradient_correction;
     // With momentum_correction, C^-1 of these positions is stored already: no need to sum C here.
-    const double* Bs[4] = {};
+    const double* Bs[kDim * kDim] = {};
     if (f_kc_ >= 0)
-        for (int k = 0; k < 4; ++k) Bs[k] = ps_.data(f_kc_, k);
+        for (int k = 0; k < kDim * kDim; ++k) Bs[k] = ps_.data(f_kc_, k);
     const bool sum_c = correct && !Bs[0];
     const Kind* kind = ps_.kind.data();
     const std::uint32_t* off = search_->list().offset.data();
@@ -711,14 +762,16 @@ void Engine::rates() {
             // Kernel gradient correction (Randles & Libersky 1996; Bonet & Lok 1999): L = L~ C^-1
             // with C = sum_j V_j (x_j - x_i) (x) grad W, so that a linear velocity field gives its
             // exact gradient, also where the support is cut by a free surface or a wall.
-            static_assert(kDim == 2, "the 2x2 inverse is written for 2D");
-            double inv[2][2];
+            double inv[kDim][kDim];
             bool use = true;  // C ~ I in the bulk; a near-singular C keeps L~
             if (sum_c)
                 use = sph::invert_correction(Ci, inv);
-            else  // momentum_correction: C^-1 stored by correction_matrices()
+            else if constexpr (kDim == 2)  // momentum_correction: C^-1 by correction_matrices()
                 inv[0][0] = Bs[0][i], inv[0][1] = Bs[1][i], inv[1][0] = Bs[2][i],
                 inv[1][1] = Bs[3][i];
+            else
+                for (int p = 0; p < kDim; ++p)
+                    for (int q = 0; q < kDim; ++q) inv[p][q] = Bs[kDim * p + q][i];
             if (use) sph::correct_gradient(Li, inv);
         }
         double check = drho[i];
@@ -792,10 +845,39 @@ void Engine::compute_artificial_stress() {
     const double* s[6] = {};
     for (int k = 0; k < kStressComponents; ++k) s[k] = ps_.data(f_stress_, k);
     const double* rho = ps_.data(f_rho_);
-    double* R[3];
-    for (int k = 0; k < 3; ++k) R[k] = ps_.data(f_art_, k);
     const Kind* kind = ps_.kind.data();
     const double eps = case_.stabilisation.as_epsilon;
+    if constexpr (kDim == 3) {
+        // R = sum over the tensile principal stresses p_k of -eps p_k / rho^2 n_k (x) n_k
+        double* R[6];
+        for (int k = 0; k < 6; ++k) R[k] = ps_.data(f_art_, k);
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            double Ri[6] = {};
+            if (is_dynamic(kind[i])) {
+                Eigen::Matrix3d S;
+                S << s[0][i], s[3][i], s[4][i], s[3][i], s[1][i], s[5][i], s[4][i], s[5][i],
+                    s[2][i];
+                Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+                es.computeDirect(S);
+                const double irho2 = 1.0 / (rho[i] * rho[i]);
+                Eigen::Matrix3d Rm = Eigen::Matrix3d::Zero();
+                for (int k = 0; k < 3; ++k) {
+                    const double pk = es.eigenvalues()(k);
+                    if (pk > 0) {
+                        const Eigen::Vector3d nk = es.eigenvectors().col(k);
+                        Rm += (-eps * pk * irho2) * (nk * nk.transpose());
+                    }
+                }
+                Ri[0] = Rm(0, 0), Ri[1] = Rm(1, 1), Ri[2] = Rm(2, 2);
+                Ri[3] = Rm(0, 1), Ri[4] = Rm(0, 2), Ri[5] = Rm(1, 2);
+            }
+            for (int k = 0; k < 6; ++k) R[k][i] = Ri[k];
+        }
+        return;
+    }
+    double* R[3];
+    for (int k = 0; k < 3; ++k) R[k] = ps_.data(f_art_, k);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!is_dynamic(kind[i])) {
@@ -834,7 +916,42 @@ void Engine::regularise_stress() {
     constexpr int nc = kStressComponents;
     reg_buf_.resize(nc * n);
     double* out = reg_buf_.data();
-    static_assert(kDim == 2, "the MLS basis is written for 2D");
+    if constexpr (kDim == 3) {  // the 3D linear basis p = (1, x, y, z)
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!is_dynamic(kind[i])) continue;
+            auto same = [&](std::uint32_t j) { return is_dynamic(kind[j]) && mat[j] == mat[i]; };
+            auto weight = [&](std::uint32_t j, double (&d)[3]) {
+                double r2 = 0;
+                for (int c = 0; c < 3; ++c) d[c] = x[c][i] - x[c][j], r2 += d[c] * d[c];
+                return r2 < sup2 ? K.W(std::sqrt(r2)) * m[j] / rho[j] : 0.0;
+            };
+            double beta[4] = {1.0, 0.0, 0.0, 0.0};
+            if (mls) {
+                double A[4][4] = {};
+                A[0][0] = m[i] / rho[i] * w0;
+                for (std::uint32_t j : nl.of(i)) {
+                    if (!same(j)) continue;
+                    double d[3];
+                    const double w = weight(j, d);
+                    sph::mls_moment_pair(A, w, d);
+                }
+                sph::mls_linear_correction(A, beta);  // Shepard where A is singular
+            }
+            const double wi = m[i] / rho[i] * w0 * (mls ? beta[0] : 1.0);
+            double sw = wi, acc[nc];
+            for (int c = 0; c < nc; ++c) acc[c] = s[c][i] * wi;
+            for (std::uint32_t j : nl.of(i)) {
+                if (!same(j)) continue;
+                double d[3];
+                double w = weight(j, d);
+                if (mls) w = sph::mls_weight(beta, w, d);
+                sw += w;
+                for (int c = 0; c < nc; ++c) acc[c] += s[c][j] * w;
+            }
+            for (int c = 0; c < nc; ++c) out[nc * i + c] = acc[c] / sw;
+        }
+    } else {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!is_dynamic(kind[i])) continue;
@@ -872,6 +989,7 @@ void Engine::regularise_stress() {
         }
         // MLS weights already sum to one; dividing by sw keeps Shepard's normalisation too.
         for (int c = 0; c < nc; ++c) out[nc * i + c] = acc[c] / sw;
+    }
     }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
@@ -950,7 +1068,6 @@ void Engine::update_stress() {
 // stress back after the forces, so the constitutive state never accumulates it.
 void Engine::add_viscous_stress() {
     ScopedTimer timer{stats_.timers.seconds[PhaseTimers::constitutive]};
-    static_assert(kDim == 2, "the viscous stress is written for 2D (plane strain)");
     constexpr int nc = kStressComponents;
     ray_saved_.resize(nc * ps_.owned());
     double* saved = ray_saved_.data();
@@ -964,6 +1081,38 @@ void Engine::add_viscous_stress() {
         const ElasticModuli el = active_[mat]->elastic();
         const double bl = ray_.beta * (el.bulk - 2.0 * el.shear / 3.0),
                      b2m = ray_.beta * 2.0 * el.shear;
+        if constexpr (kDim == 3) {
+            // the full strain rate D = (L + L^T) / 2; beta_K C : D, or beta_K C : D_e capped as
+            // in 2D below
+            const bool elastic_rate = ray_.elastic_rate && f_srate_ >= 0;
+            const double* r[6] = {};
+            if (elastic_rate)
+                for (int c = 0; c < 6; ++c) r[c] = ps_.data(f_srate_, c);
+            const double beta = ray_.beta;
+#pragma omp parallel for schedule(static)
+            for (std::size_t k = 0; k < idx.size(); ++k) {
+                const std::uint32_t i = idx[k];
+                for (int c = 0; c < nc; ++c) saved[nc * i + c] = s[c][i];
+                const double dxx = L[0][i], dyy = L[4][i], dzz = L[8][i],
+                             dxy = 0.5 * (L[1][i] + L[3][i]), dxz = 0.5 * (L[2][i] + L[6][i]),
+                             dyz = 0.5 * (L[5][i] + L[7][i]);
+                const double tr = bl * (dxx + dyy + dzz);
+                double t[6] = {tr + b2m * dxx, tr + b2m * dyy, tr + b2m * dzz,
+                               b2m * dxy,      b2m * dxz,      b2m * dyz};
+                if (elastic_rate) {
+                    double e[6], nt = 0, ne = 0;
+                    for (int c = 0; c < 6; ++c) {
+                        e[c] = beta * r[c][i];
+                        const double wc = c < 3 ? 1.0 : 2.0;
+                        nt += wc * t[c] * t[c], ne += wc * e[c] * e[c];
+                    }
+                    const double f = ne > nt ? (ne > 0 ? std::sqrt(nt / ne) : 0.0) : 1.0;
+                    for (int c = 0; c < 6; ++c) t[c] = e[c] * f;
+                }
+                for (int c = 0; c < 6; ++c) s[c][i] += t[c];
+            }
+            continue;
+        }
         if (ray_.elastic_rate && f_srate_ >= 0) {
             // beta_K C : D_e with C : D_e the co-rotational stress rate the model returned in the
             // last update: equal to C : D while the particle is elastic, smaller (tangent to the

@@ -244,7 +244,7 @@ void Engine::setup_stabilisation() {
     const Kernel K(case_.kernel, h_);
     as_n_ = st.as_n > 0 ? st.as_n : K.W(0.0) / K.W(case_.dx);
     if (art_stress_) {
-        f_art_ = ps_.add_field("artificial_stress", 3);
+        f_art_ = ps_.add_field("artificial_stress", kDim == 2 ? 3 : 6);
         // f^n = (W(r)/W(dx))^n tabulated over the support (linear interpolation; relative
         // error below 1e-6 with 4096 intervals): exp(n log f) per pair cost 10-15 % of a
         // Drucker-Prager step.
@@ -262,6 +262,9 @@ void Engine::setup_stabilisation() {
     if (st.xsph > 0) f_xsph_ = ps_.add_field("xsph_velocity", kDim);
     if (case_.momentum_correction) f_kc_ = ps_.add_field(field::kernel_correction, kDim * kDim);
     second_order_ = case_.momentum_correction && case_.second_order_correction;
+    if (kDim == 3 && second_order_)
+        throw InputError(
+            "discretisation.second_order_correction is written for 2D only; this is a 3D build");
 }
 
 void Engine::generate_particles() {
@@ -381,11 +384,15 @@ void Engine::init_stress_k0() {
     if (!(gmag > 0))
         throw InputError("initial.stress = \"k0\" needs physics.gravity pointing down (-y)");
     const double dx = case_.dx;
-    std::map<long, std::vector<std::uint32_t>> columns;
+    // the lattice columns: by x (2D), by (x, y) in 3D
+    std::map<std::pair<long, long>, std::vector<std::uint32_t>> columns;
     for (std::size_t i = 0; i < ps_.size(); ++i)
-        if (ps_.kind[i] == Kind::soil)
-            columns[static_cast<long>(std::floor(ps_.data(f_pos_, 0)[i] / dx))].push_back(
-                static_cast<std::uint32_t>(i));
+        if (ps_.kind[i] == Kind::soil) {
+            const long cx = static_cast<long>(std::floor(ps_.data(f_pos_, 0)[i] / dx));
+            const long cy =
+                kDim == 3 ? static_cast<long>(std::floor(ps_.data(f_pos_, 1)[i] / dx)) : 0;
+            columns[{cx, cy}].push_back(static_cast<std::uint32_t>(i));
+        }
     const double* y = ps_.data(f_pos_, kDim - 1);
     for (auto& [col, idx] : columns) {
         std::sort(idx.begin(), idx.end(), [&](auto a, auto b) { return y[a] > y[b]; });
@@ -400,8 +407,10 @@ void Engine::init_stress_k0() {
             above += rho * dx;
             ps_.data(f_stress_, 0)[i] = k0 * sv;
             ps_.data(f_stress_, kDim - 1)[i] = sv;
-            ps_.data(f_stress_, 2)[i] =
-                k0 * sv;  // sigma_zz (plane strain) or the third normal stress
+            if constexpr (kDim == 2)
+                ps_.data(f_stress_, 2)[i] = k0 * sv;  // sigma_zz (plane strain)
+            else
+                ps_.data(f_stress_, 1)[i] = k0 * sv;  // sigma_yy (z is vertical in 3D)
         }
     }
 }

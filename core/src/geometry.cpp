@@ -6,6 +6,13 @@
 namespace seisph {
 
 double polygon_area(const std::vector<Vec>& poly) {
+    if constexpr (kDim == 3) {  // a box given by its corners: its volume
+        if (poly.empty()) return 0;
+        Vec lo = poly[0], hi = poly[0];
+        for (const auto& v : poly)
+            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
+        return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+    }
     double a = 0;
     for (std::size_t i = 0, n = poly.size(); i < n; ++i) {
         const Vec& p = poly[i];
@@ -16,6 +23,15 @@ double polygon_area(const std::vector<Vec>& poly) {
 }
 
 bool point_in_polygon(const Vec& p, const std::vector<Vec>& poly) {
+    if constexpr (kDim == 3) {  // a box given by its corners: inside its bounding box
+        if (poly.empty()) return false;
+        Vec lo = poly[0], hi = poly[0];
+        for (const auto& v : poly)
+            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
+        for (int d = 0; d < kDim; ++d)
+            if (!(p[d] > lo[d] && p[d] < hi[d])) return false;
+        return true;
+    }
     bool inside = false;
     for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
         const Vec& a = poly[i];
@@ -47,6 +63,25 @@ std::array<long, kDim> lattice_index(const Vec& p, double dx) {
 std::vector<Vec> fill_polygon(const std::vector<Vec>& poly, double dx) {
     std::vector<Vec> pts;
     if (poly.size() < 3) return pts;
+    if constexpr (kDim == 3) {  // a box given by its corners: the cells of its bounding box
+        Vec lo = poly[0], hi = poly[0];
+        for (const auto& v : poly)
+            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
+        const double eps = 1e-9 * dx;
+        long a[3], b[3];
+        for (int d = 0; d < 3; ++d)
+            a[d] = static_cast<long>(std::floor((lo[d] + eps) / dx)),
+            b[d] = static_cast<long>(std::ceil((hi[d] - eps) / dx));
+        for (long k = a[2]; k < b[2]; ++k)
+            for (long j = a[1]; j < b[1]; ++j)
+                for (long i = a[0]; i < b[0]; ++i) {
+                    Vec p{};
+                    const long c[3] = {i, j, k};
+                    for (int d = 0; d < kDim; ++d) p[d] = (c[d] + 0.5) * dx;
+                    pts.push_back(p);
+                }
+        return pts;
+    }
     Vec lo = poly[0], hi = poly[0];
     for (const auto& v : poly)
         for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);

@@ -140,10 +140,11 @@ void RunWriter::on_monitor_sample(const Engine& e) {
         const BaseMotion b = e.base_motion(e.time());
         base_.name = "base_input";
         base_.t.push_back(e.time());
-        base_.x.push_back(b.disp[0]), base_.y.push_back(b.disp[1]);
-        base_.ux.push_back(b.disp[0]), base_.uy.push_back(b.disp[1]);
-        base_.vx.push_back(b.vel[0]), base_.vy.push_back(b.vel[1]);
-        base_.ax.push_back(b.acc[0]), base_.ay.push_back(b.acc[1]);
+        constexpr int up = kDim - 1;  // the "y" columns are the vertical ones (z in 3D)
+        base_.x.push_back(b.disp[0]), base_.y.push_back(b.disp[up]);
+        base_.ux.push_back(b.disp[0]), base_.uy.push_back(b.disp[up]);
+        base_.vx.push_back(b.vel[0]), base_.vy.push_back(b.vel[up]);
+        base_.ax.push_back(b.acc[0]), base_.ay.push_back(b.acc[up]);
     }
     const ParticleStore& ps = e.particles();
     const FieldId fp = ps.require(field::pos), fr = e.displacement_reference(),
@@ -176,13 +177,14 @@ void RunWriter::on_monitor_sample(const Engine& e) {
         const std::uint32_t i = e.index_of(m.particle_id);
         m.t.push_back(e.time());
         m.x.push_back(ps.data(fp, 0)[i]);
-        m.y.push_back(ps.data(fp, 1)[i]);
+        constexpr int up = kDim - 1;  // the "y" columns are the vertical ones (z in 3D)
+        m.y.push_back(ps.data(fp, up)[i]);
         m.ux.push_back(ps.data(fp, 0)[i] - ps.data(fr, 0)[i]);
-        m.uy.push_back(ps.data(fp, 1)[i] - ps.data(fr, 1)[i]);
+        m.uy.push_back(ps.data(fp, up)[i] - ps.data(fr, up)[i]);
         m.vx.push_back(ps.data(fv, 0)[i]);
-        m.vy.push_back(ps.data(fv, 1)[i]);
+        m.vy.push_back(ps.data(fv, up)[i]);
         m.ax.push_back(ps.data(fa, 0)[i]);
-        m.ay.push_back(ps.data(fa, 1)[i]);
+        m.ay.push_back(ps.data(fa, up)[i]);
     }
 }
 
@@ -287,8 +289,10 @@ void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResul
                   fs = ps.require(field::stress), frho = ps.require(field::rho);
     const FieldId fe = ps.find(field::eps_p);
     std::string out =
-        "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p,shear_strain,sheared,"
-        "moved\n";
+        kDim == 2 ? "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p,"
+                    "shear_strain,sheared,moved\n"
+                  : "id,kind,material,x,y,z,x0,y0,z0,ux,uy,uz,vx,vy,vz,density,sxx,syy,szz,sxy,"
+                    "sxz,syz,eps_p,shear_strain,sheared,moved\n";
     out.reserve(ps.size() * 250);
     char buf[512];
     // Rows in original id order: a user comparing two runs line by line expects that.
@@ -299,13 +303,26 @@ void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResul
         std::snprintf(buf, sizeof buf, "%u,%s,%s", ps.id[i], kind_name(ps.kind[i]),
                       e.group_name(i).c_str());
         out += buf;
-        for (double v :
-             {ps.data(fp, 0)[i], ps.data(fp, 1)[i], ps.data(f0, 0)[i], ps.data(f0, 1)[i],
-              ps.data(fp, 0)[i] - ps.data(fr, 0)[i], ps.data(fp, 1)[i] - ps.data(fr, 1)[i],
-              ps.data(fv, 0)[i], ps.data(fv, 1)[i]})
-            out += ',', append_exact(out, v);
-        std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i],
-                      ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i], ps.data(fs, 3)[i]);
+        if constexpr (kDim == 2) {
+            for (double v :
+                 {ps.data(fp, 0)[i], ps.data(fp, 1)[i], ps.data(f0, 0)[i], ps.data(f0, 1)[i],
+                  ps.data(fp, 0)[i] - ps.data(fr, 0)[i], ps.data(fp, 1)[i] - ps.data(fr, 1)[i],
+                  ps.data(fv, 0)[i], ps.data(fv, 1)[i]})
+                out += ',', append_exact(out, v);
+            std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i],
+                          ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i],
+                          ps.data(fs, 3)[i]);
+        } else {
+            for (FieldId f : {fp, f0})
+                for (int d = 0; d < kDim; ++d) out += ',', append_exact(out, ps.data(f, d)[i]);
+            for (int d = 0; d < kDim; ++d)
+                out += ',', append_exact(out, ps.data(fp, d)[i] - ps.data(fr, d)[i]);
+            for (int d = 0; d < kDim; ++d) out += ',', append_exact(out, ps.data(fv, d)[i]);
+            std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,",
+                          ps.data(frho)[i], ps.data(fs, 0)[i], ps.data(fs, 1)[i],
+                          ps.data(fs, 2)[i], ps.data(fs, 3)[i], ps.data(fs, 4)[i],
+                          ps.data(fs, 5)[i]);
+        }
         out += buf;
         append_exact(out, fe >= 0 ? ps.data(fe)[i] : 0.0);
         std::snprintf(buf, sizeof buf, ",%.6g,%d,%d\n", post.shear_strain[k], post.sheared[k],

@@ -303,10 +303,15 @@ VerificationResult verify_geostatic(const Engine& e) {
         const double y0 = ps.data(f0, kDim - 1)[i], x0 = ps.data(f0, 0)[i];
         // Lagrangian reference: the weight of the soil above the particle's initial position.
         const double syy = -rho0 * g * (hi[kDim - 1] - y0);
-        const double ref[3] = {k0 * syy, syy, k0 * syy};
+        // sxx, syy, szz: the vertical one is syy in 2D, szz in 3D
+        const double ref[3] = {k0 * syy, kDim == 2 ? syy : k0 * syy, kDim == 2 ? k0 * syy : syy};
         const double got[3] = {ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i]};
-        const bool near_base = y0 <= lo[kDim - 1] + margin, near_top = y0 >= hi[kDim - 1] - margin,
-                   near_side = x0 <= lo[0] + margin || x0 >= hi[0] - margin;
+        bool near_side = x0 <= lo[0] + margin || x0 >= hi[0] - margin;
+        if constexpr (kDim == 3) {
+            const double z0 = ps.data(f0, 1)[i];  // the second horizontal axis (y in 3D)
+            near_side = near_side || z0 <= lo[1] + margin || z0 >= hi[1] - margin;
+        }
+        const bool near_base = y0 <= lo[kDim - 1] + margin, near_top = y0 >= hi[kDim - 1] - margin;
         const int reg = near_base   ? (near_side ? corner : base)
                         : near_top  ? top
                         : near_side ? side
@@ -409,23 +414,32 @@ double peak_time(const std::vector<double>& t, const std::vector<double>& y) {
 }
 
 VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSeries>& mons) {
+    // p_wave, and s_wave (the same arrival times, the pulse's velocity across its axis, against
+    // Vs = sqrt(G / rho)). The monitors record x and the vertical axis (kDim - 1).
     VerificationResult r;
-    r.kind = "p_wave";
     const Case& c = e.config();
+    const bool shear = c.verification.kind == "s_wave";
+    r.kind = shear ? "s_wave" : "p_wave";
     const MonitorSeries* m[2] = {nullptr, nullptr};
     for (int k = 0; k < 2; ++k)
         for (const auto& s : mons)
             if (s.name == c.verification.monitors[k]) m[k] = &s;
     const int axis = c.initial.pulse ? c.initial.pulse_axis : 0;
+    const int comp = c.initial.pulse ? c.initial.pulse_component : axis;
+    if ((axis != 0 && axis != kDim - 1) || (comp != 0 && comp != kDim - 1))
+        throw InputError("verification." + r.kind +
+                         ": the monitors record x and the vertical axis; the pulse's axis and "
+                         "component must be one of them");
     double tp[2], xp[2];
     for (int k = 0; k < 2; ++k) {
-        const auto& v = axis == 0 ? m[k]->vx : m[k]->vy;
+        const auto& v = comp == 0 ? m[k]->vx : m[k]->vy;
         tp[k] = peak_time(m[k]->t, v);
         xp[k] = axis == 0 ? m[k]->x.front() : m[k]->y.front();
     }
     const int mat = e.particles().material[e.index_of(m[0]->particle_id)];
     const ElasticModuli el = e.elastic(mat);
-    const double vp = std::sqrt(el.p_wave_modulus() / c.materials[mat].density);
+    const double vp =
+        std::sqrt((shear ? el.shear : el.p_wave_modulus()) / c.materials[mat].density);
     const double speed = std::abs(xp[1] - xp[0]) / std::abs(tp[1] - tp[0]);
     const double err = std::abs(speed - vp) / vp;
     r.passed = std::isfinite(err) && err <= c.verification.tolerance;
@@ -436,9 +450,10 @@ VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSerie
     r.values["passed"] = r.passed;
     std::ostringstream l;
     l.precision(4);
-    l << "P-wave: arrivals " << tp[0] << " s at x = " << xp[0] << " m and " << tp[1]
-      << " s at x = " << xp[1] << " m: speed " << speed
-      << " m/s vs Vp = sqrt((K + 4G/3)/rho) = " << vp << " m/s, error " << 100 * err
+    l << (shear ? "S-wave" : "P-wave") << ": arrivals " << tp[0] << " s at x = " << xp[0]
+      << " m and " << tp[1] << " s at x = " << xp[1] << " m: speed " << speed
+      << (shear ? " m/s vs Vs = sqrt(G/rho) = " : " m/s vs Vp = sqrt((K + 4G/3)/rho) = ") << vp
+      << " m/s, error " << 100 * err
       << " % (tolerance " << 100 * c.verification.tolerance << " %) "
       << (r.passed ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
@@ -651,7 +666,7 @@ VerificationResult verify(const Engine& e, const std::vector<MonitorSeries>& mon
     const std::string& k = e.config().verification.kind;
     if (k == "cantilever_period") return verify_cantilever(e, monitors);
     if (k == "geostatic") return verify_geostatic(e);
-    if (k == "p_wave") return verify_p_wave(e, monitors);
+    if (k == "p_wave" || k == "s_wave") return verify_p_wave(e, monitors);
     VerificationResult r;
     r.kind = "none";
     return r;

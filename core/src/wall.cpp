@@ -7,7 +7,7 @@
 namespace seisph {
 
 namespace {
-const char* kSideNames[wall_side_count] = {"bottom", "top", "left", "right"};
+const char* kSideNames[6] = {"bottom", "top", "left", "right", "front", "back"};
 }
 
 const char* wall_side_name(int side) {
@@ -43,7 +43,10 @@ std::vector<ParamSpec> wall_box_params(std::vector<std::string> default_sides,
                     "lower-left inner corner of the box (default: around all bodies)"),
         reals_param("max", "m", std::vector<double>{}, -1,
                     "upper-right inner corner of the box (default: around all bodies)"),
-        strings_param("sides", std::move(default_sides), {"bottom", "top", "left", "right"},
+        strings_param("sides", std::move(default_sides),
+                      kDim == 2 ? std::vector<std::string>{"bottom", "top", "left", "right"}
+                                : std::vector<std::string>{"bottom", "top", "left", "right",
+                                                           "front", "back"},
                       sides_doc),
         layers,
         real_param("density", "kg/m^3", 0.0,
@@ -65,10 +68,49 @@ double wall_density(double requested, const SceneInfo& scene) {
 
 std::size_t add_wall_layers(ParticleStore& ps, const WallLayers& w, std::uint16_t group, double dx,
                             FieldId normal_field) {
-    static_assert(kDim == 2, "wall layers are generated in 2D; 3D needs front and back sides");
     const std::size_t before = ps.size();
     const FieldId fd = ps.find(field::wall_distance);
     const int L = w.layers;
+    if constexpr (kDim == 3) {
+        // Every lattice cell within L layers outside the box that lies beyond a set S of its
+        // faces belongs to the face of S that comes first in the order vertical, x, y (as in 2D
+        // the base and lid span the corners, the side walls stop at them) when that face is
+        // built; its normal is the normalised sum of the normals of the faces of S that are
+        // built, its depth that below the first face.
+        long nc[3];
+        for (int d = 0; d < 3; ++d) nc[d] = std::lround((w.hi[d] - w.lo[d]) / dx);
+        constexpr int order[3] = {2, 0, 1};
+        for (long k = -L; k < nc[2] + L; ++k)
+            for (long j = -L; j < nc[1] + L; ++j)
+                for (long i = -L; i < nc[0] + L; ++i) {
+                    const long c[3] = {i, j, k};
+                    double nv[3] = {};
+                    int first = -1, depth = 0;
+                    for (int a : order) {
+                        if (c[a] >= 0 && c[a] < nc[a]) continue;
+                        const bool low = c[a] < 0;
+                        const int side = wall_side_of_axis(a, low);
+                        if (first < 0) {
+                            first = side;
+                            depth = static_cast<int>(low ? -c[a] - 1 : c[a] - nc[a]);
+                            if (!w.sides[side]) break;
+                        }
+                        if (w.sides[side]) nv[a] = low ? 1.0 : -1.0;
+                    }
+                    if (first < 0 || !w.sides[first]) continue;
+                    Vec p;
+                    for (int d = 0; d < 3; ++d) p[d] = w.lo[d] + (c[d] + 0.5) * dx;
+                    const std::size_t q = add_boundary_particle(ps, w.kind, group, p, w.density, dx);
+                    const double nn = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+                    if (normal_field >= 0)
+                        for (int d = 0; d < 3; ++d) ps.data(normal_field, d)[q] = nv[d] / nn;
+                    if (wall_side_of_normal(nv[0] / nn, nv[1] / nn, nv[2] / nn) != first)
+                        throw std::logic_error(
+                            "add_wall_layers: a particle's normal does not identify its side");
+                    if (fd >= 0) ps.data(fd)[q] = (depth + 0.5) * dx;
+                }
+        return ps.size() - before;
+    } else {
     const long nx = std::lround((w.hi[0] - w.lo[0]) / dx),
                ny = std::lround((w.hi[1] - w.lo[1]) / dx);
     auto put = [&](double x, double y, double nxv, double nyv, int side, int layer) {
@@ -106,6 +148,7 @@ std::size_t add_wall_layers(ParticleStore& ps, const WallLayers& w, std::uint16_
         }
     }
     return ps.size() - before;
+    }
 }
 
 void extrapolate_wall(const BoundaryStep& st, const WallExtrapolation& wx, bool with_stress) {
@@ -156,6 +199,40 @@ void extrapolate_wall(const BoundaryStep& st, const WallExtrapolation& wx, bool 
             continue;
         }
         const double inv = 1.0 / sw;
+        if constexpr (kDim == 3) {
+            // The image through every face the particle lies beyond (S: the axes of its normal's
+            // non-zero components; one for a face, two for an edge, three for a corner), the 2D
+            // corner rule generalised: the component normal to a face of S is mirrored, a
+            // tangential one too unless every face of S is free-slip; a shear sigma_pq changes
+            // sign once for each free-slip face of S across p or q. Normal stresses are even.
+            bool in_s[3], free_a[3];
+            bool all_free = true;
+            for (int a = 0; a < 3; ++a) {
+                in_s[a] = std::abs(n[a][w]) > 0.3;
+                free_a[a] = in_s[a] && wx.free_slip[wall_side_of_axis(a, n[a][w] > 0)];
+                if (in_s[a] && !free_a[a]) all_free = false;
+            }
+            if (wx.copy_velocity) {
+                for (int d = 0; d < 3; ++d) v[d][w] = sv[d] * inv;
+            } else if (!wx.mirror_velocity) {
+                for (int d = 0; d < 3; ++d) v[d][w] = vw[d];
+            } else {
+                for (int d = 0; d < 3; ++d) {
+                    const double vt = sv[d] * inv - vw[d];
+                    v[d][w] = vw[d] + (in_s[d] || !all_free ? -vt : vt);
+                }
+            }
+            if (!with_stress) continue;
+            double t[6];
+            for (int c = 0; c < 6; ++c) t[c] = ss[c] * inv;
+            constexpr int shear[3][3] = {{3, 0, 1}, {4, 0, 2}, {5, 1, 2}};  // xy, xz, yz
+            for (const auto& sh : shear)
+                if (free_a[sh[1]] != free_a[sh[2]]) t[sh[0]] = -t[sh[0]];
+            const double p_corr = rr * inv;
+            for (int c = 0; c < 3; ++c) s[c][w] = t[c] - p_corr;
+            for (int c = 3; c < 6; ++c) s[c][w] = t[c];
+            continue;
+        }
         int x_face = 0, y_face = 0;
         const bool corner = wall_corner_of_normal(n[0][w], n[1][w], x_face, y_face);
         const bool free = !corner && wx.free_slip[wall_side_of_normal(n[0][w], n[1][w])];

@@ -98,6 +98,7 @@ struct InitialCase {
     // 2)
     bool pulse = false;
     int pulse_axis = 0;
+    int pulse_component = 0;  ///< the velocity component: the axis (a P wave) or across it (S)
     double pulse_centre = 0, pulse_width = 1, pulse_amplitude = 0;
     // First bending mode of a clamped-free beam along x (Gray, Monaghan & Swift 2001):
     // v_y = A [M (cos kx - cosh kx) - N (sin kx - sinh kx)] / Q, x from the clamp, kL = 1.8751

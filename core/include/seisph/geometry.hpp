@@ -9,6 +9,11 @@
 
 namespace seisph {
 
+// 3D (for now): a body is an axis-aligned box, its "polygon" the box's eight corners; the
+// functions below then take the box (its bounding box): polygon_area is its volume,
+// point_in_polygon tests the open box, fill_polygon gives its lattice cells. slope_polygon and
+// polygon bodies are 2D only (the config refuses them in 3D).
+
 /// Signed area (counter-clockwise positive).
 double polygon_area(const std::vector<Vec>& poly);
 bool point_in_polygon(const Vec& p, const std::vector<Vec>& poly);

@@ -126,6 +126,14 @@ inline void add_artificial_stress(double (&T)[2][2], double fn, const double (&R
     T[1][0] += fn * (Ri[2] + Rj[2]);
 }
 
+/// The same in 3D, R = (R_xx, R_yy, R_zz, R_xy, R_xz, R_yz) (the stress's Voigt order).
+inline void add_artificial_stress(double (&T)[3][3], double fn, const double (&Ri)[6],
+                                  const double (&Rj)[6]) {
+    constexpr int v[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
+    for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) T[p][q] += fn * (Ri[v[p][q]] + Rj[v[p][q]]);
+}
+
 // ---------------------------------------------------------------- kernel-gradient correction
 
 /// The correction matrix's pair term (Randles & Libersky 1996; Bonet & Lok 1999):
@@ -152,6 +160,27 @@ inline bool invert_correction(const double (&C)[2][2], double (&inv)[2][2]) {
     return true;
 }
 
+/// C^-1 of a 3 x 3 correction matrix (cofactors), with the 2 x 2 version's threshold: false
+/// (inv untouched) when |det C| <= 1e-3 (C ~ I in the bulk, so det C ~ 1).
+inline bool invert_correction(const double (&C)[3][3], double (&inv)[3][3]) {
+    const double c00 = C[1][1] * C[2][2] - C[1][2] * C[2][1];
+    const double c01 = C[1][2] * C[2][0] - C[1][0] * C[2][2];
+    const double c02 = C[1][0] * C[2][1] - C[1][1] * C[2][0];
+    const double det = C[0][0] * c00 + C[0][1] * c01 + C[0][2] * c02;
+    if (!(std::abs(det) > 1e-3)) return false;
+    const double id = 1.0 / det;
+    inv[0][0] = c00 * id;
+    inv[0][1] = (C[0][2] * C[2][1] - C[0][1] * C[2][2]) * id;
+    inv[0][2] = (C[0][1] * C[1][2] - C[0][2] * C[1][1]) * id;
+    inv[1][0] = c01 * id;
+    inv[1][1] = (C[0][0] * C[2][2] - C[0][2] * C[2][0]) * id;
+    inv[1][2] = (C[0][2] * C[1][0] - C[0][0] * C[1][2]) * id;
+    inv[2][0] = c02 * id;
+    inv[2][1] = (C[0][1] * C[2][0] - C[0][0] * C[2][1]) * id;
+    inv[2][2] = (C[0][0] * C[1][1] - C[0][1] * C[1][0]) * id;
+    return true;
+}
+
 /// The corrected velocity gradient L = L~ C^-1: exact for a linear velocity field, also where
 /// the support is cut by a free surface or a wall. Plane strain.
 inline void correct_gradient(double (&L)[2][2], const double (&inv)[2][2]) {
@@ -162,6 +191,16 @@ inline void correct_gradient(double (&L)[2][2], const double (&inv)[2][2]) {
         for (int q = 0; q < 2; ++q) L[p][q] = Lc[p][q];
 }
 
+/// L = L~ C^-1 in 3D.
+inline void correct_gradient(double (&L)[3][3], const double (&inv)[3][3]) {
+    double Lc[3][3];
+    for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q)
+            Lc[p][q] = L[p][0] * inv[0][q] + L[p][1] * inv[1][q] + L[p][2] * inv[2][q];
+    for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) L[p][q] = Lc[p][q];
+}
+
 /// The corrected kernel gradient g = C^-T grad W, with B = C^-1 row-major (B0 B1 / B2 B3): the
 /// gradient for which sum_j V_j (phi_j - phi_i) g_ij is the corrected gradient of phi. Plane
 /// strain.
@@ -169,6 +208,11 @@ inline void corrected_kernel_gradient(double (&g)[2], double B0, double B1, doub
                                       const double (&gw)[2]) {
     g[0] = B0 * gw[0] + B2 * gw[1];
     g[1] = B1 * gw[0] + B3 * gw[1];
+}
+
+/// g = C^-T grad W in 3D, B = C^-1 row-major (9 entries).
+inline void corrected_kernel_gradient(double (&g)[3], const double (&B)[9], const double (&gw)[3]) {
+    for (int q = 0; q < 3; ++q) g[q] = B[q] * gw[0] + B[3 + q] * gw[1] + B[6 + q] * gw[2];
 }
 
 /// The stress terms of eq. 5 with corrected gradients (Bonet & Lok 1999), one pair:
@@ -237,6 +281,48 @@ inline void mls_moment_pair(double (&A)[3][3], double w, double dx, double dy) {
 /// The MLS-corrected weight of a neighbour at (x_ij, y_ij) with plain weight w = V_j W_ij.
 inline double mls_weight(const double (&beta)[3], double w, double dx, double dy) {
     return w * (beta[0] + beta[1] * dx + beta[2] * dy);
+}
+
+/// The 3D first-order MLS correction: p = (1, x_ij, y_ij, z_ij), A 4 x 4 (symmetric, positive
+/// semi-definite), beta = A^-1 e1 by Gauss-Jordan elimination without pivoting (stable for such
+/// A). Singular (a pivot <= 1e-10 of its diagonal entry, as for neighbours all in one plane, or
+/// A_00 <= 0): false, with Shepard's beta = (1 / A_00, 0, 0, 0).
+inline bool mls_linear_correction(const double (&A)[4][4], double (&beta)[4]) {
+    double M[4][5];
+    for (int a = 0; a < 4; ++a) {
+        for (int b = 0; b < 4; ++b) M[a][b] = A[a][b];
+        M[a][4] = a == 0 ? 1.0 : 0.0;
+    }
+    bool ok = true;
+    for (int c = 0; c < 4 && ok; ++c) {
+        if (!(A[c][c] > 0) || !(M[c][c] > 1e-10 * A[c][c])) {
+            ok = false;
+            break;
+        }
+        for (int r = 0; r < 4; ++r) {
+            if (r == c) continue;
+            const double f = M[r][c] / M[c][c];
+            for (int b = c; b < 5; ++b) M[r][b] -= f * M[c][b];
+        }
+    }
+    if (ok) {
+        for (int a = 0; a < 4; ++a) beta[a] = M[a][4] / M[a][a];
+        return true;
+    }
+    beta[0] = 1.0 / A[0][0], beta[1] = beta[2] = beta[3] = 0.0;
+    return false;
+}
+
+/// A += w p p^T, p = (1, x_ij, y_ij, z_ij) (3D).
+inline void mls_moment_pair(double (&A)[4][4], double w, const double (&d)[3]) {
+    const double p[4] = {1.0, d[0], d[1], d[2]};
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) A[a][b] += w * p[a] * p[b];
+}
+
+/// The MLS-corrected weight in 3D.
+inline double mls_weight(const double (&beta)[4], double w, const double (&d)[3]) {
+    return w * (beta[0] + beta[1] * d[0] + beta[2] * d[1] + beta[3] * d[2]);
 }
 
 }  // namespace seisph::sph

@@ -11,7 +11,10 @@
 
 namespace seisph {
 
-enum WallSide { wall_bottom = 0, wall_top = 1, wall_left = 2, wall_right = 3, wall_side_count = 4 };
+// Sides of the box: bottom and top across the vertical axis (kDim - 1: y in 2D, z in 3D), left
+// and right across x, and in 3D front and back across y.
+enum WallSide { wall_bottom = 0, wall_top = 1, wall_left = 2, wall_right = 3, wall_front = 4, wall_back = 5 };
+inline constexpr int wall_side_count = kDim == 2 ? 4 : 6;
 const char* wall_side_name(int side);
 int wall_side_from_name(const std::string& name);  ///< -1 when unknown
 
@@ -51,6 +54,23 @@ inline int wall_side_of_normal(double nx, double ny) {
     if (ny > 0.5) return wall_bottom;
     if (ny < -0.5) return wall_top;
     return nx > 0 ? wall_left : wall_right;
+}
+
+/// 3D: the normal (nx, ny, nz), z vertical. Edge and corner particles carry the normalised sum
+/// of the faces' normals; they belong to the base or lid first, then to left or right.
+inline int wall_side_of_normal(double nx, double ny, double nz) {
+    if (nz > 0.5) return wall_bottom;
+    if (nz < -0.5) return wall_top;
+    if (std::abs(nx) > 0.5) return nx > 0 ? wall_left : wall_right;
+    return ny > 0 ? wall_front : wall_back;
+}
+
+/// The side (low or high) of axis a (0 x, 1 y in 3D, kDim - 1 vertical) that a normal
+/// component of sign `positive` into the soil points away from.
+inline int wall_side_of_axis(int a, bool positive) {
+    if (a == kDim - 1) return positive ? wall_bottom : wall_top;
+    if (a == 0) return positive ? wall_left : wall_right;
+    return positive ? wall_front : wall_back;
 }
 
 /// A corner particle of a box (beyond two adjacent faces at once, where base or lid meets a

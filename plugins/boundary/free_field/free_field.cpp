@@ -146,6 +146,7 @@ class FreeField final : public Boundary {
   public:
     explicit FreeField(const ParamValues& p)
         : dashpots_(p.boolean("dashpots")), no_tension_(p.boolean("no_tension")) {
+        if constexpr (kDim != 2) throw InputError("free_field supports 2D only");
         for (const auto& s : p.strings("sides")) {
             const int k = wall_side_from_name(s);
             if (k != wall_left && k != wall_right)
@@ -173,7 +174,7 @@ class FreeField final : public Boundary {
     }
 
     void generate(ParticleStore& ps, const SceneInfo& scene, std::uint16_t group) override {
-        static_assert(kDim == 2, "free_field is written for 2D");
+        if constexpr (kDim != 2) throw InputError("free_field supports 2D only");
         if (scene.bodies.empty()) throw InputError("free_field: no bodies");
         Vec lo{}, hi{};
         lo.fill(INFINITY), hi.fill(-INFINITY);

@@ -33,6 +33,7 @@ class RigidWall final : public Boundary {
             walls_.free_slip[wall_side_from_name(s)] = true;
         layers_ = static_cast<int>(p.integer("layers"));
         ex_.mirror_velocity = p.string("velocity") == "mirror";
+        ex_.copy_velocity = p.string("velocity") == "copy";
         density_ = p.real("density");
     }
 
@@ -55,8 +56,9 @@ class RigidWall final : public Boundary {
             if (walls_.sides[k])
                 os << ' ' << wall_side_name(k)
                    << (walls_.free_slip[k] ? "(free-slip)" : "(no-slip)");
-        os << (ex_.mirror_velocity ? "" : ", fixed velocity");
-        os << ", box [" << lo[0] << ", " << hi[0] << "] x [" << lo[1] << ", " << hi[1] << "]";
+        os << (ex_.copy_velocity ? ", copied velocity" : ex_.mirror_velocity ? "" : ", fixed velocity");
+        os << ", box";
+        for (int d = 0; d < kDim; ++d) os << (d ? " x [" : " [") << lo[d] << ", " << hi[d] << "]";
         describe_ = os.str();
     }
 
@@ -78,16 +80,20 @@ class RigidWall final : public Boundary {
 }  // namespace
 
 SEISPH_PLUGIN(registry) {
-    const std::vector<std::string> sides = {"bottom", "top", "left", "right"};
+    const std::vector<std::string> sides =
+        kDim == 2 ? std::vector<std::string>{"bottom", "top", "left", "right"}
+                  : std::vector<std::string>{"bottom", "top", "left", "right", "front", "back"};
     auto params = wall_box_params({"bottom", "left", "right"}, "walls to build");
     params.push_back(string_param("slip", "no_slip", {"no_slip", "free_slip"},
                                   "tangential condition on every side"));
     params.push_back(strings_param("free_slip_sides", std::vector<std::string>{}, sides,
                                    "sides that are free-slip regardless of slip"));
     params.push_back(string_param(
-        "velocity", "mirror", {"mirror", "fixed"},
-        "virtual velocity: mirrored soil velocity (slip condition at the face) or the wall's "
-        "own (zero: a clamp that also holds rotation, as for a cantilever)"));
+        "velocity", "mirror", {"mirror", "fixed", "copy"},
+        "virtual velocity: mirrored soil velocity (slip condition at the face), the wall's "
+        "own (zero: a clamp that also holds rotation, as for a cantilever), or the soil's "
+        "copied (with slip = \"no_slip\": a symmetry plane for a field uniform across the face, "
+        "as a plane wave travelling along it)"));
     registry.add_boundary(
         "rigid_wall", "fixed walls around a box: base, sides, lid; no-slip or free-slip",
         std::move(params), [](const ParamValues& p) { return std::make_unique<RigidWall>(p); });
