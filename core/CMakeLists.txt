@@ -1,4 +1,4 @@
-add_library(seisph-core SHARED
+set(SEISPH_CORE_SOURCES
   src/bench.cpp
   src/checkpoint.cpp
   src/config.cpp
@@ -27,6 +27,7 @@ add_library(seisph-core SHARED
   src/suite_stats.cpp
   src/sweep.cpp
   src/wall.cpp)
+add_library(seisph-core SHARED ${SEISPH_CORE_SOURCES})
 add_library(seisph::core ALIAS seisph-core)
 target_include_directories(seisph-core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -42,6 +43,26 @@ file(GLOB SEISPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*
 add_executable(seisph ${SEISPH_CLI_SOURCES})
 target_link_libraries(seisph PRIVATE seisph-core Boost::program_options)
 set_target_properties(seisph PROPERTIES BUILD_RPATH "$ORIGIN/../lib" INSTALL_RPATH "$ORIGIN/../lib")
+
+# The 3D instantiation beside the 2D one (SEISPH_BUILD_3D, top-level CMakeLists.txt): the same
+# sources with SEISPH_DIM=3 in build/3d/lib (same library name, own directory), the CLI as
+# build/3d/bin/seisph (on request: seisph-3d-all), which finds the 3D plugins at
+# ../lib/seisph/plugins as the 2D one does. Not installed.
+if(SEISPH_BUILD_3D)
+  add_library(seisph-core-3d SHARED ${SEISPH_CORE_SOURCES})
+  target_include_directories(seisph-core-3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_definitions(seisph-core-3d PUBLIC SEISPH_DIM=3)
+  target_link_libraries(seisph-core-3d
+    PUBLIC OpenMP::OpenMP_CXX
+    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG Eigen3::Eigen ${CMAKE_DL_LIBS})
+  set_target_properties(seisph-core-3d PROPERTIES OUTPUT_NAME seisph-core
+    LIBRARY_OUTPUT_DIRECTORY ${SEISPH_3D_DIR}/lib)
+  add_executable(seisph-3d EXCLUDE_FROM_ALL ${SEISPH_CLI_SOURCES})
+  target_link_libraries(seisph-3d PRIVATE seisph-core-3d Boost::program_options)
+  set_target_properties(seisph-3d PROPERTIES OUTPUT_NAME seisph
+    RUNTIME_OUTPUT_DIRECTORY ${SEISPH_3D_DIR}/bin BUILD_RPATH "$ORIGIN/../lib")
+  add_dependencies(seisph-3d-all seisph-3d)
+endif()
 
 # ---- install: the CLI, the core library, the public headers (the plugin SDK) and a CMake
 # package, so that plugins can be built outside this tree:

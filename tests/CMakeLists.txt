@@ -25,6 +25,32 @@ function(seisph_add_test name)
     PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 endfunction()
 
+# The 3D verification set (issue 16 section 2): against seisph-core-3d and build/3d's plugins
+# in the 2D build (SEISPH_BUILD_3D), against the core itself in a build with SEISPH_DIM=3, which
+# builds only this set (the other suites are written for 2D).
+function(seisph_add_test_3d name)
+  cmake_parse_arguments(ARG "" "CORE;PLUGIN_DIR;EXE" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:seisph_test_main>)
+  target_link_libraries(${name} PRIVATE ${ARG_CORE} doctest::doctest Eigen3::Eigen)
+  target_compile_definitions(${name} PRIVATE
+    SEISPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SEISPH_PLUGIN_DIR="${ARG_PLUGIN_DIR}"
+    SEISPH_FIXTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures" SEISPH_EXE="${ARG_EXE}")
+  add_dependencies(${name} ${ARG_DEPS})
+  doctest_discover_tests(${name} TEST_PREFIX "${name}: " WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+endfunction()
+set(SEISPH_3D_TEST_SOURCES verification3d/test_3d.cpp)
+if(NOT SEISPH_DIM EQUAL 2)
+  seisph_add_test_3d(verification3d_tests SOURCES ${SEISPH_3D_TEST_SOURCES} CORE seisph-core
+    PLUGIN_DIR ${SEISPH_PLUGIN_OUTPUT_DIR} EXE $<TARGET_FILE:seisph> DEPS linear_elastic rigid_wall)
+  return()
+endif()
+if(SEISPH_BUILD_3D)
+  seisph_add_test_3d(verification3d_tests SOURCES ${SEISPH_3D_TEST_SOURCES} CORE seisph-core-3d
+    PLUGIN_DIR ${SEISPH_3D_DIR}/lib/seisph/plugins EXE ${SEISPH_3D_DIR}/bin/seisph
+    DEPS linear_elastic-3d rigid_wall-3d)
+endif()
+
 # Plugins that misbehave on purpose, for the loader tests.
 foreach(fx bad_api throwing not_a_plugin)
   add_library(fixture_${fx} MODULE plugins/fixtures/${fx}.cpp)

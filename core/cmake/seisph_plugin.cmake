@@ -25,4 +25,22 @@ function(seisph_add_plugin name)
   if(SEISPH_PLUGIN_OUTPUT_DIR)  # in-tree plugins install next to the executable's lib/
     install(TARGETS ${name} LIBRARY DESTINATION lib/seisph/plugins)
   endif()
+  # In-tree, with the 3D instantiation on (SEISPH_BUILD_3D): the same plugin against
+  # seisph-core-3d as ${name}-3d in build/3d/lib/seisph/plugins; built by default only when the
+  # 3D tests need it (SEISPH_3D_PLUGINS), else with seisph-3d-all.
+  if(SEISPH_BUILD_3D AND TARGET seisph-core-3d)
+    if(name IN_LIST SEISPH_3D_PLUGINS)
+      add_library(${name}-3d MODULE ${ARG_SOURCES})
+    else()
+      add_library(${name}-3d MODULE EXCLUDE_FROM_ALL ${ARG_SOURCES})
+    endif()
+    target_link_libraries(${name}-3d PRIVATE seisph-core-3d)
+    set_target_properties(${name}-3d PROPERTIES
+      PREFIX "" OUTPUT_NAME "seisph_${name}"
+      LIBRARY_OUTPUT_DIRECTORY ${SEISPH_3D_DIR}/lib/seisph/plugins
+      CXX_VISIBILITY_PRESET hidden
+      CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON
+      BUILD_RPATH "$ORIGIN/../..")
+    add_dependencies(seisph-3d-all ${name}-3d)
+  endif()
 endfunction()

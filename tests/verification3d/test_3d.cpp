@@ -1,0 +1,91 @@
+// Issue 16 section 2: the 3D instantiation (SEISPH_DIM=3) against closed forms, the list of the
+// issue: a geostatic block (sigma_v = rho g (H - z), sigma_h = K0 sigma_v, interior within 2 %)
+// and the P- and S-wave speeds within 2 %. Built into the 3D test set only (tests/CMakeLists.txt:
+// the top-level build adds it as verification3d_tests against seisph-core-3d; a build with
+// -DSEISPH_DIM=3 builds it alone). z is vertical in 3D.
+#include <cmath>
+#include <string>
+
+#include "../verification/run_case.hpp"
+#include "seisph/geometry.hpp"
+#include "seisph/wall.hpp"
+
+using namespace seisph;
+
+static_assert(kDim == 3, "the 3D verification set is built with SEISPH_DIM=3");
+
+TEST_CASE(
+    "3D geostatic block initialised with K0 stays in the K0 state within 2 % (interior), 5 % at "
+    "the walls and base corners") {
+    const auto r = test::run_case("configs/verification/3d/geostatic.toml", {}, "geostatic-3d");
+    const auto& v = r.verification;
+    REQUIRE(v.kind == "geostatic");
+    for (const auto& line : v.lines) MESSAGE(line);
+    // sxx and syy horizontal, szz vertical in 3D
+    for (const char* c : {"sxx", "syy", "szz"}) {
+        INFO(c);
+        CHECK(v.numbers.at(std::string(c) + "_l2_error") < 0.02);
+        for (const char* region : {"corner", "base", "side"})
+            CHECK(v.numbers.at(std::string(region) + "_" + c + "_l2_error") < 0.05);
+    }
+    CHECK(v.numbers.at("max_velocity_m_s") < 1e-3 * std::sqrt(9.81 * 4.0));
+    CHECK(v.passed);
+    // particles/final.csv carries the z columns in 3D
+    const std::string csv =
+        test::read_file(std::filesystem::temp_directory_path() /
+                        ("seisph-test-geostatic-3d-" + std::to_string(::getpid())) / "particles" /
+                        "final.csv");
+    CHECK(csv.rfind("id,kind,material,x,y,z,x0,y0,z0,ux,uy,uz,vx,vy,vz,density,sxx,syy,szz,sxy,"
+                    "sxz,syz,",
+                    0) == 0);
+}
+
+TEST_CASE("3D P-wave pulse travels at sqrt((K + 4G/3)/rho) within 2 %") {
+    const auto r = test::run_case("configs/verification/3d/p_wave.toml", {}, "p-wave-3d");
+    const auto& v = r.verification;
+    REQUIRE(v.kind == "p_wave");
+    for (const auto& line : v.lines) MESSAGE(line);
+    const double E = 1e8, nu = 0.3, rho = 2000;
+    const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
+    CHECK(v.numbers.at("reference_m_s") == doctest::Approx(std::sqrt(M / rho)));
+    CHECK(v.numbers.at("relative_error") < 0.02);
+    CHECK(v.passed);
+}
+
+TEST_CASE("3D S-wave pulse travels at sqrt(G/rho) within 2 %") {
+    const auto r = test::run_case("configs/verification/3d/s_wave.toml", {}, "s-wave-3d");
+    const auto& v = r.verification;
+    REQUIRE(v.kind == "s_wave");
+    for (const auto& line : v.lines) MESSAGE(line);
+    const double E = 1e8, nu = 0.3, rho = 2000, G = E / (2 * (1 + nu));
+    CHECK(v.numbers.at("reference_m_s") == doctest::Approx(std::sqrt(G / rho)));
+    CHECK(v.numbers.at("relative_error") < 0.02);
+    CHECK(v.passed);
+}
+
+// The layers of a box with every face built: all cells within L layers outside it but those
+// beyond the lid (top not built here), each with a unit normal that names its side.
+TEST_CASE("3D wall layers cover the five built faces of a box with their edges and corners") {
+    ParticleStore ps;
+    for (const char* f : {field::pos, field::pos0}) ps.add_field(f, kDim);
+    ps.add_field(field::rho, 1), ps.add_field(field::mass, 1);
+    const FieldId fn = ps.add_field(field::normal, kDim);
+    WallLayers w;
+    w.lo = {0.0, 0.0, 0.0}, w.hi = {1.0, 0.5, 2.0};
+    w.layers = 2, w.density = 1000;
+    for (int s : {wall_bottom, wall_left, wall_right, wall_front, wall_back}) w.sides[s] = true;
+    const double dx = 0.25;
+    const std::size_t n = add_wall_layers(ps, w, 1, dx, fn);
+    // the extended box below the lid (4+4) x (2+4) x (8+2) cells, less the box's 4 x 2 x 8
+    CHECK(n == 8 * 6 * 10 - 4 * 2 * 8);
+    int sides[6] = {};
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+        const double nx = ps.data(fn, 0)[i], ny = ps.data(fn, 1)[i], nz = ps.data(fn, 2)[i];
+        CHECK(std::abs(nx * nx + ny * ny + nz * nz - 1.0) < 1e-12);
+        ++sides[wall_side_of_normal(nx, ny, nz)];
+    }
+    CHECK(sides[wall_top] == 0);
+    CHECK(sides[wall_bottom] == 8 * 6 * 2);                 // the base spans edges and corners
+    CHECK(sides[wall_left] == 2 * 6 * 8);                   // x faces span the y edges
+    CHECK(sides[wall_front] + sides[wall_back] == 4 * 4 * 8);  // y faces: inside x only
+}
