@@ -5,14 +5,13 @@
 
 #include <omp.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
-
-#include <Eigen/Dense>
 
 #include "engine_internal.hpp"
 #include "seisph/errors.hpp"
@@ -388,38 +387,38 @@ void Engine::correction_matrices() {
         return;
     } else {
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-        double C[2][2] = {};
-        for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
-            const std::uint32_t j = nbr[k];
-            const double dx0 = x[0][i] - x[0][j], dx1 = x[1][i] - x[1][j],
-                         r2 = dx0 * dx0 + dx1 * dx1;
-            if (r2 >= sup2) continue;
-            sph::correction_matrix_pair_sym(C, -m[j] / rho[j] * K.F(std::sqrt(r2)), dx0, dx1);
+        for (std::size_t i = 0; i < n; ++i) {
+            double C[2][2] = {};
+            for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+                const std::uint32_t j = nbr[k];
+                const double dx0 = x[0][i] - x[0][j], dx1 = x[1][i] - x[1][j],
+                             r2 = dx0 * dx0 + dx1 * dx1;
+                if (r2 >= sup2) continue;
+                sph::correction_matrix_pair_sym(C, -m[j] / rho[j] * K.F(std::sqrt(r2)), dx0, dx1);
+            }
+            C[1][0] = C[0][1];
+            double inv[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
+            sph::invert_correction(C, inv);  // the identity where C is singular
+            B[0][i] = inv[0][0], B[1][i] = inv[0][1], B[2][i] = inv[1][0], B[3][i] = inv[1][1];
+            if (second_order_) {  // the moments T_i of second_order_stress(), soil only
+                double T[3][2] = {};
+                if (is_dynamic(ps_.kind[i]))
+                    for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+                        const std::uint32_t j = nbr[k];
+                        const double d0 = x[0][i] - x[0][j], d1 = x[1][i] - x[1][j],
+                                     r2 = d0 * d0 + d1 * d1;
+                        if (r2 >= sup2) continue;
+                        const double F = K.F(std::sqrt(r2)), Vj = m[j] / rho[j];
+                        const double g0 = (d0 * inv[0][0] + d1 * inv[1][0]) * F,
+                                     g1 = (d0 * inv[0][1] + d1 * inv[1][1]) * F;
+                        const double xx[3] = {d0 * d0, d0 * d1, d1 * d1};
+                        for (int bc = 0; bc < 3; ++bc)
+                            T[bc][0] += Vj * xx[bc] * g0, T[bc][1] += Vj * xx[bc] * g1;
+                    }
+                for (int bc = 0; bc < 3; ++bc)
+                    for (int d = 0; d < 2; ++d) so_T_[6 * i + 2 * bc + d] = T[bc][d];
+            }
         }
-        C[1][0] = C[0][1];
-        double inv[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
-        sph::invert_correction(C, inv);  // the identity where C is singular
-        B[0][i] = inv[0][0], B[1][i] = inv[0][1], B[2][i] = inv[1][0], B[3][i] = inv[1][1];
-        if (second_order_) {  // the moments T_i of second_order_stress(), soil only
-            double T[3][2] = {};
-            if (is_dynamic(ps_.kind[i]))
-                for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
-                    const std::uint32_t j = nbr[k];
-                    const double d0 = x[0][i] - x[0][j], d1 = x[1][i] - x[1][j],
-                                 r2 = d0 * d0 + d1 * d1;
-                    if (r2 >= sup2) continue;
-                    const double F = K.F(std::sqrt(r2)), Vj = m[j] / rho[j];
-                    const double g0 = (d0 * inv[0][0] + d1 * inv[1][0]) * F,
-                                 g1 = (d0 * inv[0][1] + d1 * inv[1][1]) * F;
-                    const double xx[3] = {d0 * d0, d0 * d1, d1 * d1};
-                    for (int bc = 0; bc < 3; ++bc)
-                        T[bc][0] += Vj * xx[bc] * g0, T[bc][1] += Vj * xx[bc] * g1;
-                }
-            for (int bc = 0; bc < 3; ++bc)
-                for (int d = 0; d < 2; ++d) so_T_[6 * i + 2 * bc + d] = T[bc][d];
-        }
-    }
     }
 }
 
@@ -921,7 +920,7 @@ void Engine::regularise_stress() {
         for (std::size_t i = 0; i < n; ++i) {
             if (!is_dynamic(kind[i])) continue;
             auto same = [&](std::uint32_t j) { return is_dynamic(kind[j]) && mat[j] == mat[i]; };
-            auto weight = [&](std::uint32_t j, double (&d)[3]) {
+            auto weight = [&](std::uint32_t j, double(&d)[3]) {
                 double r2 = 0;
                 for (int c = 0; c < 3; ++c) d[c] = x[c][i] - x[c][j], r2 += d[c] * d[c];
                 return r2 < sup2 ? K.W(std::sqrt(r2)) * m[j] / rho[j] : 0.0;
@@ -953,43 +952,43 @@ void Engine::regularise_stress() {
         }
     } else {
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-        if (!is_dynamic(kind[i])) continue;
-        auto same = [&](std::uint32_t j) { return is_dynamic(kind[j]) && mat[j] == mat[i]; };
-        auto weight = [&](std::uint32_t j, double& dxo, double& dyo) {
-            dxo = x[0][i] - x[0][j], dyo = x[1][i] - x[1][j];
-            const double r2 = dxo * dxo + dyo * dyo;
-            return r2 < sup2 ? K.W(std::sqrt(r2)) * m[j] / rho[j] : 0.0;
-        };
-        // beta: the MLS correction (1, dx, dy) . beta, from A beta = e1 (A = sum V W p p^T)
-        double beta[3] = {1.0, 0.0, 0.0};
-        if (mls) {
-            double A[3][3] = {};
-            const double vi = m[i] / rho[i] * w0;
-            A[0][0] = vi;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!is_dynamic(kind[i])) continue;
+            auto same = [&](std::uint32_t j) { return is_dynamic(kind[j]) && mat[j] == mat[i]; };
+            auto weight = [&](std::uint32_t j, double& dxo, double& dyo) {
+                dxo = x[0][i] - x[0][j], dyo = x[1][i] - x[1][j];
+                const double r2 = dxo * dxo + dyo * dyo;
+                return r2 < sup2 ? K.W(std::sqrt(r2)) * m[j] / rho[j] : 0.0;
+            };
+            // beta: the MLS correction (1, dx, dy) . beta, from A beta = e1 (A = sum V W p p^T)
+            double beta[3] = {1.0, 0.0, 0.0};
+            if (mls) {
+                double A[3][3] = {};
+                const double vi = m[i] / rho[i] * w0;
+                A[0][0] = vi;
+                for (std::uint32_t j : nl.of(i)) {
+                    if (!same(j)) continue;
+                    double dx, dy;
+                    const double w = weight(j, dx, dy);
+                    sph::mls_moment_pair(A, w, dx, dy);
+                }
+                // Cramer's rule for the first column of A^-1; Shepard where A is singular.
+                sph::mls_linear_correction(A, beta);
+            }
+            const double wi = m[i] / rho[i] * w0 * (mls ? beta[0] : 1.0);
+            double sw = wi, acc[nc];
+            for (int c = 0; c < nc; ++c) acc[c] = s[c][i] * wi;
             for (std::uint32_t j : nl.of(i)) {
                 if (!same(j)) continue;
                 double dx, dy;
-                const double w = weight(j, dx, dy);
-                sph::mls_moment_pair(A, w, dx, dy);
+                double w = weight(j, dx, dy);
+                if (mls) w = sph::mls_weight(beta, w, dx, dy);
+                sw += w;
+                for (int c = 0; c < nc; ++c) acc[c] += s[c][j] * w;
             }
-            // Cramer's rule for the first column of A^-1; Shepard where A is singular.
-            sph::mls_linear_correction(A, beta);
+            // MLS weights already sum to one; dividing by sw keeps Shepard's normalisation too.
+            for (int c = 0; c < nc; ++c) out[nc * i + c] = acc[c] / sw;
         }
-        const double wi = m[i] / rho[i] * w0 * (mls ? beta[0] : 1.0);
-        double sw = wi, acc[nc];
-        for (int c = 0; c < nc; ++c) acc[c] = s[c][i] * wi;
-        for (std::uint32_t j : nl.of(i)) {
-            if (!same(j)) continue;
-            double dx, dy;
-            double w = weight(j, dx, dy);
-            if (mls) w = sph::mls_weight(beta, w, dx, dy);
-            sw += w;
-            for (int c = 0; c < nc; ++c) acc[c] += s[c][j] * w;
-        }
-        // MLS weights already sum to one; dividing by sw keeps Shepard's normalisation too.
-        for (int c = 0; c < nc; ++c) out[nc * i + c] = acc[c] / sw;
-    }
     }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i)

@@ -10,7 +10,8 @@ double polygon_area(const std::vector<Vec>& poly) {
         if (poly.empty()) return 0;
         Vec lo = poly[0], hi = poly[0];
         for (const auto& v : poly)
-            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
+            for (int d = 0; d < kDim; ++d)
+                lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
         return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
     }
     double a = 0;
@@ -27,7 +28,8 @@ bool point_in_polygon(const Vec& p, const std::vector<Vec>& poly) {
         if (poly.empty()) return false;
         Vec lo = poly[0], hi = poly[0];
         for (const auto& v : poly)
-            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
+            for (int d = 0; d < kDim; ++d)
+                lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
         for (int d = 0; d < kDim; ++d)
             if (!(p[d] > lo[d] && p[d] < hi[d])) return false;
         return true;
@@ -66,7 +68,8 @@ std::vector<Vec> fill_polygon(const std::vector<Vec>& poly, double dx) {
     if constexpr (kDim == 3) {  // a box given by its corners: the cells of its bounding box
         Vec lo = poly[0], hi = poly[0];
         for (const auto& v : poly)
-            for (int d = 0; d < kDim; ++d) lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
+            for (int d = 0; d < kDim; ++d)
+                lo[d] = std::min(lo[d], v[d]), hi[d] = std::max(hi[d], v[d]);
         const double eps = 1e-9 * dx;
         long a[3], b[3];
         for (int d = 0; d < 3; ++d)

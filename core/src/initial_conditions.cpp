@@ -30,8 +30,7 @@ void apply_initial_velocity(ParticleStore& ps, const InitialCase& in) {
     }
     if (in.pulse)
         for (std::size_t i = 0; i < ps.size(); ++i)
-            ps.data(fv, in.pulse_component)[i] +=
-                velocity_pulse(in, ps.data(fp, in.pulse_axis)[i]);
+            ps.data(fv, in.pulse_component)[i] += velocity_pulse(in, ps.data(fp, in.pulse_axis)[i]);
 }
 
 }  // namespace seisph

@@ -318,10 +318,9 @@ void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResul
             for (int d = 0; d < kDim; ++d)
                 out += ',', append_exact(out, ps.data(fp, d)[i] - ps.data(fr, d)[i]);
             for (int d = 0; d < kDim; ++d) out += ',', append_exact(out, ps.data(fv, d)[i]);
-            std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,",
-                          ps.data(frho)[i], ps.data(fs, 0)[i], ps.data(fs, 1)[i],
-                          ps.data(fs, 2)[i], ps.data(fs, 3)[i], ps.data(fs, 4)[i],
-                          ps.data(fs, 5)[i]);
+            std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i],
+                          ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i],
+                          ps.data(fs, 3)[i], ps.data(fs, 4)[i], ps.data(fs, 5)[i]);
         }
         out += buf;
         append_exact(out, fe >= 0 ? ps.data(fe)[i] : 0.0);

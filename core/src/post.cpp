@@ -453,8 +453,7 @@ VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSerie
     l << (shear ? "S-wave" : "P-wave") << ": arrivals " << tp[0] << " s at x = " << xp[0]
       << " m and " << tp[1] << " s at x = " << xp[1] << " m: speed " << speed
       << (shear ? " m/s vs Vs = sqrt(G/rho) = " : " m/s vs Vp = sqrt((K + 4G/3)/rho) = ") << vp
-      << " m/s, error " << 100 * err
-      << " % (tolerance " << 100 * c.verification.tolerance << " %) "
+      << " m/s, error " << 100 * err << " % (tolerance " << 100 * c.verification.tolerance << " %) "
       << (r.passed ? "PASS" : "FAIL");
     r.lines.push_back(l.str());
     return r;

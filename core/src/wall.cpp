@@ -43,11 +43,11 @@ std::vector<ParamSpec> wall_box_params(std::vector<std::string> default_sides,
                     "lower-left inner corner of the box (default: around all bodies)"),
         reals_param("max", "m", std::vector<double>{}, -1,
                     "upper-right inner corner of the box (default: around all bodies)"),
-        strings_param("sides", std::move(default_sides),
-                      kDim == 2 ? std::vector<std::string>{"bottom", "top", "left", "right"}
-                                : std::vector<std::string>{"bottom", "top", "left", "right",
-                                                           "front", "back"},
-                      sides_doc),
+        strings_param(
+            "sides", std::move(default_sides),
+            kDim == 2 ? std::vector<std::string>{"bottom", "top", "left", "right"}
+                      : std::vector<std::string>{"bottom", "top", "left", "right", "front", "back"},
+            sides_doc),
         layers,
         real_param("density", "kg/m^3", 0.0,
                    "density of the boundary particles (0 = the densest body's)")
@@ -100,7 +100,8 @@ std::size_t add_wall_layers(ParticleStore& ps, const WallLayers& w, std::uint16_
                     if (first < 0 || !w.sides[first]) continue;
                     Vec p;
                     for (int d = 0; d < 3; ++d) p[d] = w.lo[d] + (c[d] + 0.5) * dx;
-                    const std::size_t q = add_boundary_particle(ps, w.kind, group, p, w.density, dx);
+                    const std::size_t q =
+                        add_boundary_particle(ps, w.kind, group, p, w.density, dx);
                     const double nn = std::sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
                     if (normal_field >= 0)
                         for (int d = 0; d < 3; ++d) ps.data(normal_field, d)[q] = nv[d] / nn;
@@ -111,43 +112,43 @@ std::size_t add_wall_layers(ParticleStore& ps, const WallLayers& w, std::uint16_
                 }
         return ps.size() - before;
     } else {
-    const long nx = std::lround((w.hi[0] - w.lo[0]) / dx),
-               ny = std::lround((w.hi[1] - w.lo[1]) / dx);
-    auto put = [&](double x, double y, double nxv, double nyv, int side, int layer) {
-        const std::size_t i = add_boundary_particle(ps, w.kind, group, {x, y}, w.density, dx);
-        const double nn = std::hypot(nxv, nyv);
-        if (normal_field >= 0)
-            ps.data(normal_field, 0)[i] = nxv / nn, ps.data(normal_field, 1)[i] = nyv / nn;
-        if (wall_side_of_normal(nxv / nn, nyv / nn) !=
-            side)  // per-side settings are found this way
-            throw std::logic_error(
-                "add_wall_layers: a particle's normal does not identify its side");
-        if (fd >= 0) ps.data(fd)[i] = (layer + 0.5) * dx;
-    };
-    for (int side : {wall_bottom, wall_top}) {
-        if (!w.sides[side]) continue;
-        const double ny_sign = side == wall_bottom ? 1.0 : -1.0;
-        for (int k = 0; k < L; ++k) {
-            const double y =
-                side == wall_bottom ? w.lo[1] - (k + 0.5) * dx : w.hi[1] + (k + 0.5) * dx;
-            for (long i = -L; i < nx + L; ++i) {
-                double nxv = 0;
-                if (i < 0 && w.sides[wall_left]) nxv = 1.0;
-                if (i >= nx && w.sides[wall_right]) nxv = -1.0;
-                put(w.lo[0] + (i + 0.5) * dx, y, nxv, ny_sign, side, k);
+        const long nx = std::lround((w.hi[0] - w.lo[0]) / dx),
+                   ny = std::lround((w.hi[1] - w.lo[1]) / dx);
+        auto put = [&](double x, double y, double nxv, double nyv, int side, int layer) {
+            const std::size_t i = add_boundary_particle(ps, w.kind, group, {x, y}, w.density, dx);
+            const double nn = std::hypot(nxv, nyv);
+            if (normal_field >= 0)
+                ps.data(normal_field, 0)[i] = nxv / nn, ps.data(normal_field, 1)[i] = nyv / nn;
+            if (wall_side_of_normal(nxv / nn, nyv / nn) !=
+                side)  // per-side settings are found this way
+                throw std::logic_error(
+                    "add_wall_layers: a particle's normal does not identify its side");
+            if (fd >= 0) ps.data(fd)[i] = (layer + 0.5) * dx;
+        };
+        for (int side : {wall_bottom, wall_top}) {
+            if (!w.sides[side]) continue;
+            const double ny_sign = side == wall_bottom ? 1.0 : -1.0;
+            for (int k = 0; k < L; ++k) {
+                const double y =
+                    side == wall_bottom ? w.lo[1] - (k + 0.5) * dx : w.hi[1] + (k + 0.5) * dx;
+                for (long i = -L; i < nx + L; ++i) {
+                    double nxv = 0;
+                    if (i < 0 && w.sides[wall_left]) nxv = 1.0;
+                    if (i >= nx && w.sides[wall_right]) nxv = -1.0;
+                    put(w.lo[0] + (i + 0.5) * dx, y, nxv, ny_sign, side, k);
+                }
             }
         }
-    }
-    for (int side : {wall_left, wall_right}) {
-        if (!w.sides[side]) continue;
-        for (int k = 0; k < L; ++k) {
-            const double x =
-                side == wall_left ? w.lo[0] - (k + 0.5) * dx : w.hi[0] + (k + 0.5) * dx;
-            for (long j = 0; j < ny; ++j)
-                put(x, w.lo[1] + (j + 0.5) * dx, side == wall_left ? 1.0 : -1.0, 0.0, side, k);
+        for (int side : {wall_left, wall_right}) {
+            if (!w.sides[side]) continue;
+            for (int k = 0; k < L; ++k) {
+                const double x =
+                    side == wall_left ? w.lo[0] - (k + 0.5) * dx : w.hi[0] + (k + 0.5) * dx;
+                for (long j = 0; j < ny; ++j)
+                    put(x, w.lo[1] + (j + 0.5) * dx, side == wall_left ? 1.0 : -1.0, 0.0, side, k);
+            }
         }
-    }
-    return ps.size() - before;
+        return ps.size() - before;
     }
 }
 

@@ -3,11 +3,16 @@
 // and the P- and S-wave speeds within 2 %. Built into the 3D test set only (tests/CMakeLists.txt:
 // the top-level build adds it as verification3d_tests against seisph-core-3d; a build with
 // -DSEISPH_DIM=3 builds it alone). z is vertical in 3D.
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "../verification/run_case.hpp"
 #include "seisph/geometry.hpp"
+#include "seisph/kernel.hpp"
+#include "seisph/sph_terms.hpp"
 #include "seisph/wall.hpp"
 
 using namespace seisph;
@@ -31,10 +36,9 @@ TEST_CASE(
     CHECK(v.numbers.at("max_velocity_m_s") < 1e-3 * std::sqrt(9.81 * 4.0));
     CHECK(v.passed);
     // particles/final.csv carries the z columns in 3D
-    const std::string csv =
-        test::read_file(std::filesystem::temp_directory_path() /
-                        ("seisph-test-geostatic-3d-" + std::to_string(::getpid())) / "particles" /
-                        "final.csv");
+    const std::string csv = test::read_file(
+        std::filesystem::temp_directory_path() /
+        ("seisph-test-geostatic-3d-" + std::to_string(::getpid())) / "particles" / "final.csv");
     CHECK(csv.rfind("id,kind,material,x,y,z,x0,y0,z0,ux,uy,uz,vx,vy,vz,density,sxx,syy,szz,sxy,"
                     "sxz,syz,",
                     0) == 0);
@@ -85,7 +89,75 @@ TEST_CASE("3D wall layers cover the five built faces of a box with their edges a
         ++sides[wall_side_of_normal(nx, ny, nz)];
     }
     CHECK(sides[wall_top] == 0);
-    CHECK(sides[wall_bottom] == 8 * 6 * 2);                 // the base spans edges and corners
-    CHECK(sides[wall_left] == 2 * 6 * 8);                   // x faces span the y edges
+    CHECK(sides[wall_bottom] == 8 * 6 * 2);                    // the base spans edges and corners
+    CHECK(sides[wall_left] == 2 * 6 * 8);                      // x faces span the y edges
     CHECK(sides[wall_front] + sides[wall_back] == 4 * 4 * 8);  // y faces: inside x only
+}
+
+// The 3D building blocks of seisph/sph_terms.hpp: the 3 x 3 inverse of the kernel-gradient
+// correction and the first-order MLS correction with the 4 x 4 linear basis.
+TEST_CASE("3D kernel-gradient correction: the 3 x 3 inverse, and the corrected gradient is exact") {
+    const double C[3][3] = {{0.9, 0.05, -0.02}, {0.05, 1.1, 0.03}, {-0.02, 0.03, 0.8}};
+    double inv[3][3];
+    REQUIRE(sph::invert_correction(C, inv));
+    for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) {
+            double s = 0;
+            for (int r = 0; r < 3; ++r) s += C[p][r] * inv[r][q];
+            CHECK(s == doctest::Approx(p == q ? 1.0 : 0.0).epsilon(1e-14));
+        }
+    const double Z[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 0}};
+    double keep[3][3] = {{7, 7, 7}, {7, 7, 7}, {7, 7, 7}};
+    CHECK_FALSE(sph::invert_correction(Z, keep));
+    CHECK(keep[0][0] == 7);
+    // L~ C^-1 with L~ = A C recovers A
+    const double A[3][3] = {{0.3, -0.2, 0.1}, {0.5, 0.1, -0.4}, {0.0, 0.2, 0.7}};
+    double L[3][3] = {};
+    for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q)
+            for (int r = 0; r < 3; ++r) L[p][q] += A[p][r] * C[r][q];
+    sph::correct_gradient(L, inv);
+    for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) CHECK(L[p][q] == doctest::Approx(A[p][q]).epsilon(1e-12));
+}
+
+TEST_CASE("3D MLS correction reproduces a linear field on a jittered cloud, also one-sided") {
+    std::uint64_t seed = 7;
+    auto rnd = [&seed] {
+        seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+        return static_cast<double>(seed >> 11) / 4503599627370496.0 - 1.0;
+    };
+    const Kernel K(KernelType::cubic_spline, 1.2);
+    for (bool half : {false, true}) {  // the whole ball, or only z >= 0 (a free surface)
+        std::vector<std::array<double, 3>> d;
+        for (int i = -2; i <= 2; ++i)
+            for (int j = -2; j <= 2; ++j)
+                for (int k = half ? 0 : -2; k <= 2; ++k)
+                    if (i || j || k)
+                        d.push_back({i + 0.1 * rnd(), j + 0.1 * rnd(), k + 0.1 * rnd()});
+        double A[4][4] = {};
+        A[0][0] = K.W(0.0);
+        for (const auto& x : d) {
+            const double dd[3] = {x[0], x[1], x[2]};
+            sph::mls_moment_pair(A, K.W(std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])), dd);
+        }
+        double beta[4] = {};
+        REQUIRE(sph::mls_linear_correction(A, beta));
+        // phi = 2 + 0.3 x - 0.5 y + 0.7 z at the offsets x_ij (phi_i = 2 at the centre)
+        double sum = K.W(0.0) * beta[0] * 2.0, sw = K.W(0.0) * beta[0];
+        for (const auto& x : d) {
+            const double dd[3] = {x[0], x[1], x[2]};
+            const double w =
+                sph::mls_weight(beta, K.W(std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])), dd);
+            sum += w * (2.0 - 0.3 * x[0] + 0.5 * x[1] - 0.7 * x[2]);  // x_j = x_i - x_ij
+            sw += w;
+        }
+        INFO("one-sided: " << half);
+        CHECK(sw == doctest::Approx(1.0).epsilon(1e-12));
+        CHECK(sum == doctest::Approx(2.0).epsilon(1e-12));
+    }
+    double A0[4][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 0}};  // all in a plane
+    double b0[4] = {};
+    CHECK_FALSE(sph::mls_linear_correction(A0, b0));
+    CHECK(b0[0] == 1.0);
 }

@@ -13,7 +13,14 @@ namespace seisph {
 
 // Sides of the box: bottom and top across the vertical axis (kDim - 1: y in 2D, z in 3D), left
 // and right across x, and in 3D front and back across y.
-enum WallSide { wall_bottom = 0, wall_top = 1, wall_left = 2, wall_right = 3, wall_front = 4, wall_back = 5 };
+enum WallSide {
+    wall_bottom = 0,
+    wall_top = 1,
+    wall_left = 2,
+    wall_right = 3,
+    wall_front = 4,
+    wall_back = 5
+};
 inline constexpr int wall_side_count = kDim == 2 ? 4 : 6;
 const char* wall_side_name(int side);
 int wall_side_from_name(const std::string& name);  ///< -1 when unknown

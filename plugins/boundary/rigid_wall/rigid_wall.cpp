@@ -56,7 +56,9 @@ class RigidWall final : public Boundary {
             if (walls_.sides[k])
                 os << ' ' << wall_side_name(k)
                    << (walls_.free_slip[k] ? "(free-slip)" : "(no-slip)");
-        os << (ex_.copy_velocity ? ", copied velocity" : ex_.mirror_velocity ? "" : ", fixed velocity");
+        os << (ex_.copy_velocity     ? ", copied velocity"
+               : ex_.mirror_velocity ? ""
+                                     : ", fixed velocity");
         os << ", box";
         for (int d = 0; d < kDim; ++d) os << (d ? " x [" : " [") << lo[d] << ", " << hi[d] << "]";
         describe_ = os.str();
