@@ -43,7 +43,7 @@ function(seisph_add_test_3d name)
     SEISPH_FIXTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures" SEISPH_EXE="${ARG_EXE}")
   add_dependencies(${name} ${ARG_DEPS})
   doctest_discover_tests(${name} TEST_PREFIX "${name}: " WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS slow)
 endfunction()
 set(SEISPH_3D_TEST_SOURCES verification3d/test_3d.cpp)
 if(NOT SEISPH_DIM EQUAL 2)
@@ -105,6 +105,6 @@ add_test(NAME "test names: every doctest case runs under ctest (no ';' in a name
   COMMAND ${PROJECT_SOURCE_DIR}/tests/check_test_names.sh
     $<TARGET_FILE:unit_tests> $<TARGET_FILE:plugin_tests> $<TARGET_FILE:verification_tests>
     $<TARGET_FILE:cli_tests> $<TARGET_FILE:sweep_tests> $<TARGET_FILE:robustness_tests>
-    $<TARGET_FILE:slurm_tests>)
+    $<TARGET_FILE:slurm_tests> $<$<BOOL:${SEISPH_BUILD_3D}>:$<TARGET_FILE:verification3d_tests>>)
 set_tests_properties("test names: every doctest case runs under ctest (no ';' in a name)"
   PROPERTIES LABELS fast)
