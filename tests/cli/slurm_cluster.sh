@@ -7,8 +7,8 @@
 # Everything lives in DIR (a new, short path: munge's socket must fit in 108 bytes): a fresh
 # munge key and socket, a slurm.conf generated from this machine (`slurmd -C`: hostname, CPUs,
 # memory) with two free ports, state, spool and logs. No cgroups (proctrack/linuxproc,
-# task/none), no accounting, the daemons run as the calling user (root on the test machines:
-# slurmd must be root to start jobs as their user). Nothing outside DIR is read or written, so
+# task/none), no accounting, the daemons run as the calling user (jobs then run as that user
+# only; the test passes as root and as an ordinary user). Nothing outside DIR is read or written, so
 # it runs beside a real Slurm or munge. With WATCH_PID, a watchdog stops the cluster when that
 # process ends (the test killed by a timeout leaves no daemons behind).
 #
