@@ -30,64 +30,6 @@ using detail::ScopedTimer;
 constexpr double kLeavingSpeed = 0.25;
 }  // namespace
 
-// A body one particle thick (a plate of one row, a line of particles) has no kernel support
-// across itself: its stress divergence has nothing to balance against and it blows up in the
-// first steps (issue 20 item 10). At each particle, the second moment of the offsets to the
-// same body's particles within 2h; on a line its smaller eigenvalue vanishes. A body is one
-// particle thick when that is so at every one of its particles (below a tenth of the larger
-// eigenvalue; two rows give a quarter, the full lattice one).
-void Engine::check_body_thickness() const {
-    constexpr double kFlat = 0.1;
-    const std::size_t nb = case_.bodies.size(), n = ps_.owned();
-    std::vector<double> best(nb, 0.0);
-    std::vector<std::size_t> count(nb, 0);
-    const double* x[kDim];
-    for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
-    const double r2max = 4.0 * h_ * h_;
-    const NeighbourList& nl = search_->list();
-    for (std::size_t i = 0; i < n; ++i) {
-        if (ps_.kind[i] != Kind::soil || ps_.group[i] >= nb) continue;
-        const std::size_t b = ps_.group[i];
-        ++count[b];
-        if (best[b] >= kFlat) continue;
-        double m[kDim][kDim] = {};
-        for (const std::uint32_t j : nl.of(i)) {
-            if (j == i || ps_.kind[j] != Kind::soil || ps_.group[j] != b) continue;
-            double r[kDim], r2 = 0;
-            for (int d = 0; d < kDim; ++d) r[d] = x[d][j] - x[d][i], r2 += r[d] * r[d];
-            if (r2 >= r2max) continue;
-            for (int a = 0; a < kDim; ++a)
-                for (int c = 0; c < kDim; ++c) m[a][c] += r[a] * r[c];
-        }
-        // smallest over largest eigenvalue of the symmetric moment (2D closed form; in 3D the
-        // smallest diagonal entry of the x-z plane stands in for it)
-        double ratio = 0;
-        if constexpr (kDim == 2) {
-            const double tr = m[0][0] + m[1][1], det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-            const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
-            const double lmax = 0.5 * tr + disc, lmin = 0.5 * tr - disc;
-            ratio = lmax > 0 ? lmin / lmax : 0;
-        } else {
-            const double lmax = std::max(m[0][0], m[kDim - 1][kDim - 1]);
-            ratio = lmax > 0 ? std::min(m[0][0], m[kDim - 1][kDim - 1]) / lmax : 0;
-        }
-        best[b] = std::max(best[b], ratio);
-    }
-    for (std::size_t b = 0; b < nb; ++b) {
-        if (count[b] == 0 || best[b] >= kFlat) continue;
-        const BodyInfo& info = bodies_[b];
-        std::ostringstream os;
-        os.precision(4);
-        os << "bodies." << case_.bodies[b].name << " is one particle thick at "
-           << "discretisation.spacing = " << case_.dx << " m (" << count[b]
-           << " particles in one row, spanning (" << info.lo[0] << ", " << info.lo[kDim - 1]
-           << ") to (" << info.hi[0] << ", " << info.hi[kDim - 1]
-           << ")): the SPH kernel needs neighbours across a body, at least two particles "
-              "(2 dx = "
-           << 2 * case_.dx << " m) through it; make the body thicker or the spacing smaller";
-        throw InputError(os.str());
-    }
-}
 BaseMotion Engine::base_motion(double t) const {
     return motion_ ? motion_->at(t) : BaseMotion{Vec{}, Vec{}, held_disp_};
 }
