@@ -14,7 +14,7 @@ target_link_libraries(seisph_test_main PRIVATE doctest::doctest)
 
 # seisph_add_test(<name> LABEL fast|slow SOURCES ...): one doctest executable, each TEST_CASE
 # its own ctest test, labelled: `ctest -L fast` runs the suites that simulate little (unit,
-# plugin, CLI, robustness, SDK: 161 s on 2 cores at load 5), `ctest -L slow` the verification
+# plugin, CLI, robustness, SDK: 40 s on 2 idle cores), `ctest -L slow` the verification
 # and sweep suites; `make test` runs both.
 function(seisph_add_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
