@@ -2094,7 +2094,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                                             " ended before with a failure (not resubmitted)"
                                       : std::string())
                           << (n_queued ? ", still queued: " + queued_text() : std::string())
-                          << "\nseisph sweep: batch script "
+                          << "\nseisph sweep: batch scripts in "
                           << (fs::absolute(dir) / "slurm").string() << "/, case logs in "
                           << (dir / "cases").string()
                           << "/<case>.log; when it is done run the same command again, or with "
