@@ -37,6 +37,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options filesystem)
 find_package(tomlplusplus REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 of the checkpoints (zlib is libpng's own dependency)
 
 # Build-tree layout mirrors the install layout so that the executable finds
 # its plugins at ../lib/seisph/plugins in both.

@@ -8,7 +8,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program-options-dev \
-           libboost-filesystem-dev libtomlplusplus-dev doctest-dev libpng-dev \
+           libboost-filesystem-dev libtomlplusplus-dev doctest-dev libpng-dev zlib1g-dev \
            slurm-wlm munge
 # slurm-wlm and munge: the Slurm scheduler's test (tests/cli/test_slurm.cpp) starts its own
 # slurmctld, slurmd and munged on localhost.

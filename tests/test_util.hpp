@@ -11,11 +11,35 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "seisph/case.hpp"
 #include "seisph/registry.hpp"
 
 namespace seisph::test {
+
+// RFC 4648 base64, decoded here independently of the writer's encoder (core/src/output.cpp), so
+// that a test reading a VTU's binary blocks checks the writer rather than repeating it.
+inline std::vector<unsigned char> base64_decode(const std::string& s) {
+    auto val = [](char c) -> int {
+        if (c >= 'A' && c <= 'Z') return c - 'A';
+        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+        if (c >= '0' && c <= '9') return c - '0' + 52;
+        if (c == '+') return 62;
+        if (c == '/') return 63;
+        return -1;  // '=' padding and whitespace
+    };
+    std::vector<unsigned char> out;
+    unsigned acc = 0;
+    int bits = 0;
+    for (char c : s) {
+        const int v = val(c);
+        if (v < 0) continue;
+        acc = acc << 6 | static_cast<unsigned>(v), bits += 6;
+        if (bits >= 8) bits -= 8, out.push_back(static_cast<unsigned char>(acc >> bits & 0xFF));
+    }
+    return out;
+}
 
 inline std::filesystem::path source_dir() {
     return SEISPH_SOURCE_DIR;

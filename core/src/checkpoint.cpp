@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <toml++/toml.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <array>
 #include <cerrno>
@@ -22,16 +23,6 @@ namespace seisph {
 namespace {
 constexpr char kMagic[8] = {'S', 'E', 'I', 'S', 'P', 'H', 'C', 'K'};
 constexpr std::size_t kHeaderBytes = 40;
-
-std::array<std::uint32_t, 256> crc_table() {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-        std::uint32_t c = i;
-        for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-        t[i] = c;
-    }
-    return t;
-}
 
 template <class T>
 void put_raw(std::vector<std::uint8_t>& out, std::size_t at, const T& v) {
@@ -94,20 +85,19 @@ toml::table parse_resolved(const std::string& text, const char* which) {
 // CRC-32 of the header with its CRC field (bytes 32-35) read as zero, then the payload.
 std::uint32_t checkpoint_crc(std::span<const std::uint8_t> head,
                              std::span<const std::uint8_t> payload) {
-    static const auto table = crc_table();
-    std::uint32_t c = 0xFFFFFFFFu;
-    auto add = [&](std::uint8_t b) { c = table[(c ^ b) & 0xFF] ^ (c >> 8); };
-    for (std::size_t k = 0; k < kHeaderBytes; ++k) add(k >= 32 && k < 36 ? 0 : head[k]);
-    for (std::uint8_t b : payload) add(b);
-    return c ^ 0xFFFFFFFFu;
+    static_assert(kHeaderBytes == 40, "the CRC field is bytes 32-35 of a 40-byte header");
+    const std::uint8_t zero[4] = {0, 0, 0, 0};
+    uLong c = ::crc32_z(0L, Z_NULL, 0);
+    c = ::crc32_z(c, head.data(), 32);
+    c = ::crc32_z(c, zero, 4);
+    c = ::crc32_z(c, head.data() + 36, kHeaderBytes - 36);
+    c = ::crc32_z(c, payload.data(), payload.size());
+    return static_cast<std::uint32_t>(c);
 }
 }  // namespace
 
 std::uint32_t crc32(std::span<const std::uint8_t> data) {
-    static const auto table = crc_table();
-    std::uint32_t c = 0xFFFFFFFFu;
-    for (std::uint8_t b : data) c = table[(c ^ b) & 0xFF] ^ (c >> 8);
-    return c ^ 0xFFFFFFFFu;
+    return static_cast<std::uint32_t>(::crc32_z(::crc32_z(0L, Z_NULL, 0), data.data(), data.size()));
 }
 
 std::uint64_t fnv1a64(std::string_view data) {

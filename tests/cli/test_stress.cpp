@@ -49,31 +49,6 @@ int nonfinite_tokens(const std::string& text) {
     return bad;
 }
 
-std::vector<unsigned char> base64_decode(const std::string& s) {
-    auto val = [](char c) -> int {
-        if (c >= 'A' && c <= 'Z') return c - 'A';
-        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-        if (c >= '0' && c <= '9') return c - '0' + 52;
-        if (c == '+') return 62;
-        if (c == '/') return 63;
-        return -1;
-    };
-    std::vector<unsigned char> out;
-    unsigned buf = 0;
-    int bits = 0;
-    for (char c : s) {
-        const int v = val(c);
-        if (v < 0) continue;
-        buf = buf << 6 | static_cast<unsigned>(v);
-        bits += 6;
-        if (bits >= 8) {
-            bits -= 8;
-            out.push_back(static_cast<unsigned char>(buf >> bits & 0xFF));
-        }
-    }
-    return out;
-}
-
 // Non-finite values in the Float64 arrays of a VTU file (binary inline, UInt32 header).
 int nonfinite_in_vtu(const fs::path& f) {
     const std::string text = test::read_file(f);
@@ -81,7 +56,7 @@ int nonfinite_in_vtu(const fs::path& f) {
     for (std::size_t at = text.find("type=\"Float64\""); at != std::string::npos;
          at = text.find("type=\"Float64\"", at + 1)) {
         const auto start = text.find('\n', at) + 1, end = text.find("</DataArray>", start);
-        const auto raw = base64_decode(text.substr(start, end - start));
+        const auto raw = test::base64_decode(text.substr(start, end - start));
         REQUIRE(raw.size() >= 4);
         for (std::size_t k = 4; k + 8 <= raw.size(); k += 8) {
             double d;

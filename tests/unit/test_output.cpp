@@ -41,28 +41,6 @@ double num(const std::string& s) {
     return v;
 }
 
-// RFC 4648 base64, decoded here (independently of the writer's encoder).
-std::vector<unsigned char> unbase64(const std::string& s) {
-    auto val = [](char c) -> int {
-        if (c >= 'A' && c <= 'Z') return c - 'A';
-        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-        if (c >= '0' && c <= '9') return c - '0' + 52;
-        if (c == '+') return 62;
-        if (c == '/') return 63;
-        return -1;
-    };
-    std::vector<unsigned char> out;
-    unsigned acc = 0;
-    int bits = 0;
-    for (char c : s) {
-        const int v = val(c);
-        if (v < 0) continue;  // '=' padding
-        acc = acc << 6 | unsigned(v), bits += 6;
-        if (bits >= 8) bits -= 8, out.push_back(static_cast<unsigned char>(acc >> bits & 0xFF));
-    }
-    return out;
-}
-
 // The values of DataArray `name` of a VTU written with header_type UInt32: the block is
 // base64 of (u32 byte count, raw data).
 template <class T>
@@ -70,7 +48,7 @@ std::vector<T> vtu_array(const std::string& vtu, const std::string& name) {
     const auto at = vtu.find("Name=\"" + name + "\"");
     REQUIRE_MESSAGE(at != std::string::npos, name);
     const auto begin = vtu.find('>', at) + 1, end = vtu.find("</DataArray>", begin);
-    const std::vector<unsigned char> raw = unbase64(vtu.substr(begin, end - begin));
+    const std::vector<unsigned char> raw = test::base64_decode(vtu.substr(begin, end - begin));
     REQUIRE(raw.size() >= 4);
     std::uint32_t bytes = 0;
     std::memcpy(&bytes, raw.data(), 4);
