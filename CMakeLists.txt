@@ -37,7 +37,8 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options filesystem)
 find_package(tomlplusplus REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PNG REQUIRED)
-find_package(ZLIB REQUIRED)  # crc32 of the checkpoints (zlib is libpng's own dependency)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # the JSON reader (core/src/json.cpp only)  # crc32 of the checkpoints (zlib is libpng's own dependency)
 
 # Build-tree layout mirrors the install layout so that the executable finds
 # its plugins at ../lib/seisph/plugins in both.

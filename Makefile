@@ -9,6 +9,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program-options-dev \
            libboost-filesystem-dev libtomlplusplus-dev doctest-dev libpng-dev zlib1g-dev \
+           nlohmann-json3-dev \
            slurm-wlm munge
 # slurm-wlm and munge: the Slurm scheduler's test (tests/cli/test_slurm.cpp) starts its own
 # slurmctld, slurmd and munged on localhost.

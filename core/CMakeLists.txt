@@ -35,7 +35,7 @@ target_include_directories(seisph-core PUBLIC
 target_compile_definitions(seisph-core PUBLIC SEISPH_DIM=${SEISPH_DIM})
 target_link_libraries(seisph-core
   PUBLIC OpenMP::OpenMP_CXX
-  PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB Eigen3::Eigen ${CMAKE_DL_LIBS})
+  PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS})
 set_target_properties(seisph-core PROPERTIES OUTPUT_NAME seisph-core)
 
 # One file per command (cli/cmd_<name>.cpp registers itself); new commands need no edit here.
@@ -54,7 +54,7 @@ if(SEISPH_BUILD_3D)
   target_compile_definitions(seisph-core-3d PUBLIC SEISPH_DIM=3)
   target_link_libraries(seisph-core-3d
     PUBLIC OpenMP::OpenMP_CXX
-    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB Eigen3::Eigen ${CMAKE_DL_LIBS})
+    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS})
   set_target_properties(seisph-core-3d PROPERTIES OUTPUT_NAME seisph-core
     LIBRARY_OUTPUT_DIRECTORY ${SEISPH_3D_DIR}/lib)
   add_executable(seisph-3d EXCLUDE_FROM_ALL ${SEISPH_CLI_SOURCES})

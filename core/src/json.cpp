@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <vector>
 
 #include "seisph/errors.hpp"
 
@@ -173,119 +175,145 @@ std::string Json::dump(int indent) const {
 }
 
 // ---------------------------------------------------------------- reading
+// The text is read by nlohmann-json's SAX parser (Debian nlohmann-json3-dev, in this file
+// only, so the header stays light); its events build the Json above directly. The writer
+// stays ours: summary.json is reproduced byte for byte by `seisph post`, with our number
+// format (ten significant digits, integral values as integers).
 
 namespace {
 
-struct JsonReader {
-    const std::string& s;
+constexpr int kMaxDepth = 64;  // a deeper text is refused (Json's destructor recurses)
+
+// Builds a Json from the parser's events. `open` is the chain of containers being filled,
+// outermost first; a container's parent is not touched while it is open, so the pointers
+// stay valid.
+struct JsonBuilder {
+    using nj = nlohmann::json;
     const std::string& what;
-    std::size_t i = 0;
-    [[noreturn]] void fail(const std::string& msg) const {
-        throw InputError(what + ": malformed JSON at byte " + std::to_string(i) + ": " + msg);
+    Json root;
+    std::vector<Json*> open;
+    std::string pending_key;
+    bool have_root = false;
+
+    explicit JsonBuilder(const std::string& w) : what(w) {}
+    [[noreturn]] void fail(std::size_t at, const std::string& msg) const {
+        throw InputError(what + ": malformed JSON at byte " + std::to_string(at) + ": " + msg);
     }
-    void ws() {
-        while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\t' || s[i] == '\r')) ++i;
-    }
-    bool eat(char c) {
-        ws();
-        if (i < s.size() && s[i] == c) return ++i, true;
-        return false;
-    }
-    std::string str() {
-        if (!eat('"')) fail("expected a string");
-        std::string out;
-        while (i < s.size() && s[i] != '"') {
-            if (s[i] == '\\') {
-                if (++i >= s.size()) fail("unterminated escape");
-                const char e = s[i++];
-                if (e == 'n')
-                    out += '\n';
-                else if (e == 't')
-                    out += '\t';
-                else if (e == 'u') {
-                    if (i + 4 > s.size()) fail("short \\u escape");
-                    unsigned code = 0;  // our writer escapes only control characters this way
-                    for (int k = 0; k < 4; ++k) {
-                        const char h = s[i++];
-                        const int d = h >= '0' && h <= '9'   ? h - '0'
-                                      : h >= 'a' && h <= 'f' ? h - 'a' + 10
-                                      : h >= 'A' && h <= 'F' ? h - 'A' + 10
-                                                             : -1;
-                        if (d < 0) fail("\\u escape needs four hex digits");
-                        code = code * 16 + static_cast<unsigned>(d);
-                    }
-                    if (code > 0x7f) fail("\\u escape beyond ASCII (seisph writes UTF-8 as is)");
-                    out += static_cast<char>(code);
-                } else
-                    out += e;
-            } else {
-                out += s[i++];
-            }
+    Json& slot() {  // where the next value goes
+        if (open.empty()) {
+            have_root = true;
+            return root;
         }
-        if (i >= s.size()) fail("unterminated string");
-        ++i;
-        return out;
+        Json& c = *open.back();
+        if (c.members()) return c[pending_key];
+        c.push_back(Json());
+        return const_cast<Json&>(c.array()->back());  // c itself is not const
     }
-    Json value(int depth) {
-        if (depth > 64) fail("nested too deeply");
-        ws();
-        if (i >= s.size()) fail("unexpected end");
-        const char c = s[i];
-        if (c == '{') {
-            ++i;
-            Json o = Json::object();
-            if (eat('}')) return o;
-            do {
-                const std::string k = str();
-                if (!eat(':')) fail("expected ':'");
-                o[k] = value(depth + 1);
-            } while (eat(','));
-            if (!eat('}')) fail("expected '}'");
-            return o;
+    bool value(Json v) {
+        slot() = std::move(v);
+        return true;
+    }
+    bool begin(Json container) {
+        if (static_cast<int>(open.size()) >= kMaxDepth)
+            fail(0, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+        Json& s = slot();
+        s = std::move(container);
+        open.push_back(&s);
+        return true;
+    }
+
+    bool null() { return value(Json()); }
+    bool boolean(bool b) { return value(Json(b)); }
+    bool number_integer(nj::number_integer_t v) { return value(Json(static_cast<double>(v))); }
+    bool number_unsigned(nj::number_unsigned_t v) { return value(Json(static_cast<double>(v))); }
+    bool number_float(nj::number_float_t v, const std::string&) { return value(Json(v)); }
+    bool string(std::string& v) { return value(Json(std::move(v))); }
+    bool binary(nj::binary_t&) { return value(Json()); }  // not produced from JSON text
+    bool start_object(std::size_t) { return begin(Json::object()); }
+    bool key(std::string& k) {
+        pending_key = std::move(k);
+        return true;
+    }
+    bool end_object() {
+        open.pop_back();
+        return true;
+    }
+    bool start_array(std::size_t) { return begin(Json(Json::Array{})); }
+    bool end_array() {
+        open.pop_back();
+        return true;
+    }
+    bool parse_error(std::size_t at, const std::string&, const nlohmann::detail::exception& e) {
+        fail(at, e.what());
+    }
+};
+
+// Stops at the first top-level `key` whose value is a string; throws on malformed text before it.
+struct TopStringSax {
+    using nj = nlohmann::json;
+    const std::string& wanted;
+    std::string found;
+    int depth = 0;
+    bool pending = false, done = false;
+
+    explicit TopStringSax(const std::string& k) : wanted(k) {}
+
+    bool other() {  // any value other than a string
+        pending = false;
+        return depth > 0;  // a top level that is not an object: nothing to find
+    }
+    bool null() { return other(); }
+    bool boolean(bool) { return other(); }
+    bool number_integer(nj::number_integer_t) { return other(); }
+    bool number_unsigned(nj::number_unsigned_t) { return other(); }
+    bool number_float(nj::number_float_t, const std::string&) { return other(); }
+    bool binary(nj::binary_t&) { return other(); }
+    bool string(std::string& v) {
+        if (pending && depth == 1) {
+            found = std::move(v);
+            done = true;
+            return false;  // stop reading: the rest may be cut short
         }
-        if (c == '[') {
-            ++i;
-            Json a = Json(Json::Array{});
-            if (eat(']')) return a;
-            do a.push_back(value(depth + 1));
-            while (eat(','));
-            if (!eat(']')) fail("expected ']'");
-            return a;
-        }
-        if (c == '"') return Json(str());
-        if (s.compare(i, 4, "true") == 0) return i += 4, Json(true);
-        if (s.compare(i, 5, "false") == 0) return i += 5, Json(false);
-        if (s.compare(i, 4, "null") == 0) return i += 4, Json();
-        double v = 0;
-        const auto [ptr, ec] = std::from_chars(s.data() + i, s.data() + s.size(), v);
-        if (ec != std::errc()) fail("expected a value");
-        i = static_cast<std::size_t>(ptr - s.data());
-        return Json(v);
+        return other();
+    }
+    bool start_object(std::size_t) {
+        pending = false;
+        if (++depth > kMaxDepth) return false;
+        return true;
+    }
+    bool end_object() { return --depth > 0; }
+    bool start_array(std::size_t) {
+        pending = false;
+        if (depth == 0) return false;
+        return ++depth <= kMaxDepth;
+    }
+    bool end_array() {
+        --depth;
+        return true;
+    }
+    bool key(std::string& k) {
+        pending = depth == 1 && k == wanted;
+        return true;
+    }
+    bool parse_error(std::size_t at, const std::string&, const nlohmann::detail::exception& e) {
+        throw InputError(wanted + ": malformed JSON at byte " + std::to_string(at) + ": " +
+                         e.what());
     }
 };
 
 }  // namespace
 
 Json parse_json_text(const std::string& text, const std::string& what) {
-    JsonReader r{text, what};
-    Json j = r.value(0);
-    r.ws();
-    if (r.i != text.size()) r.fail("trailing text");
-    return j;
+    JsonBuilder b{what};
+    nlohmann::json::sax_parse(text, &b);  // strict: trailing text is an error
+    if (!b.have_root) b.fail(0, "no value");
+    return std::move(b.root);
 }
 
 std::string json_top_string(const std::string& text, const std::string& key) {
-    JsonReader r{text, key};
-    if (!r.eat('{')) return "";
-    if (r.eat('}')) return "";
-    do {
-        const std::string k = r.str();
-        if (!r.eat(':')) return "";
-        r.ws();
-        if (k == key && r.i < text.size() && text[r.i] == '"') return r.str();
-        r.value(1);
-    } while (r.eat(','));
-    return "";
+    TopStringSax t{key};
+    nlohmann::json::sax_parse(text, &t);
+    return t.done ? t.found : "";
 }
 
 }  // namespace seisph

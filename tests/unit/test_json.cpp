@@ -69,3 +69,22 @@ TEST_CASE("JSON numbers: ten significant digits, and a written text writes itsel
         CHECK(parse_json_text(once, "t").dump() == once);
     }
 }
+
+TEST_CASE("JSON reader: a summary cut short after its status still gives it, depth is bounded") {
+    const std::string full = R"({"status": "interrupted", "sim_time_s": 12.5, "metrics": {"a": 1}})";
+    CHECK(json_top_string(full, "status") == "interrupted");
+    CHECK(json_top_string(full.substr(0, full.find("sim_time_s") + 4), "status") == "interrupted");
+    CHECK(json_top_string(R"({"metrics": {"status": "nested"}, "status": "ok"})", "status") == "ok");
+    CHECK(json_top_string(R"({"status": 3})", "status").empty());  // not a string
+    CHECK(json_top_string("[1, 2]", "status").empty());            // not an object
+    CHECK_THROWS_AS(json_top_string(R"({"a": tru, "status": "ok"})", "status"), InputError);
+    // nesting: 64 levels read, 65 are refused (the document's destructor recurses)
+    auto nest = [](int n) { return std::string(n, '[') + std::string(n, ']'); };
+    CHECK_NOTHROW((void)parse_json_text(nest(64), "t"));
+    CHECK_THROWS_AS((void)parse_json_text(nest(65), "t"), InputError);
+    CHECK_THROWS_AS((void)parse_json_text(nest(100000), "t"), InputError);
+    // UTF-8 escapes beyond ASCII read as UTF-8 (the writer writes UTF-8 as is)
+    const Json u = parse_json_text(R"({"s": "caf\u00e9"})", "t");
+    CHECK(*u.get("s")->string() == "caf\xc3\xa9");
+    CHECK(parse_json_text(u.dump(), "t").dump() == u.dump());
+}
