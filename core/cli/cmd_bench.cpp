@@ -23,7 +23,14 @@ int cmd_bench(const std::vector<std::string>& args) {
         "parts: throughput[:linear_elastic|:drucker_prager|:collapse], accuracy[:CASE], tang, "
         "slope_convergence")("spacings", po::value(&b.spacings)->multitoken(),
                              "spacings (m) for the accuracy cases")(
-        "sizes", po::value(&b.sizes)->multitoken(), "particle counts for the throughput runs")(
+        "sizes", po::value(&b.sizes)->multitoken(),
+        "particle counts for the throughput runs (default 1e4 1e5 1e6; --quick 1e4 1e5)")(
+        "repeats", po::value(&b.window.repeats),
+        "timed windows per throughput slice (default 3; the median is reported)")(
+        "window", po::value(&b.window.seconds),
+        "shortest wall time of a timed window, s (default 2)")(
+        "window-steps", po::value(&b.window.steps),
+        "fewest steps of a timed window (default 200)")(
         "accuracy-threads", po::value(&b.accuracy_threads),
         "threads of the accuracy runs (default 1; 0 = all)")(
         "tang-threads", po::value(&b.tang_threads), "threads of the tang run (default 0 = all)")(

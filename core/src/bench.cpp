@@ -88,6 +88,10 @@ const std::vector<std::string>& csv_columns() {
                                       "cpu_s",
                                       "particle_steps_per_s",
                                       "per_core",
+                                      "repeats",
+                                      "particle_steps_per_s_min",
+                                      "particle_steps_per_s_max",
+                                      "spread",
                                       "core_ns_per_particle_step",
                                       "bytes_per_particle",
                                       "artificial_stress",
@@ -154,8 +158,13 @@ std::string column_case(const std::string& model, double dx, double width) {
 struct ThroughputResult {
     std::string model;
     double target = 0, particles = 0, dx = 0;
-    int threads = 1, steps = 0;
+    int threads = 1, steps = 0;  ///< steps: all timed windows together
+    /// wall, cpu: all windows together; pss: the median window's particle-steps/s
     double wall = 0, cpu = 0, pss = 0, sim_time = 0, setup_s = 0;
+    std::vector<double> window_pss;   ///< each window's particle-steps/s, in order
+    std::vector<int> window_steps;    ///< each window's steps
+    double pss_min = 0, pss_max = 0;  ///< over the windows
+    bool window_capped = false;       ///< a window stopped at the wall-time cap short of its steps
     std::size_t bpp = 0, rebuilds = 0;
     bool art_stress = false;
     double plastic_fraction = NAN;  ///< share of the soil with eps_p > 0 at the end (DP only)
@@ -167,35 +176,57 @@ std::string spacing_text(double dx) {
     return fmt("%.10g", dx);
 }
 
-// Time an engine built from c on `threads` threads: 5 warm-up steps (caches, the lists paged
-// in), then a budget of particle-steps (~1-2 s at 2 M/s in --quick, ~10x more otherwise), cut
-// short after a wall-time limit, at no fewer than 5 steps: on a busy machine an
-// oversubscribed multi-thread run can be 10x slower than on an idle one. `after` sees the
-// engine once timed (for figures of the final state).
-ThroughputResult time_engine(const Case& c, int threads, bool quick, Registry& registry,
+// Time an engine built from c on `threads` threads (issue 22 section 2): a warm-up (at least 5
+// steps and 0.5 s: caches, the lists paged in), then `w.repeats` timed windows one after
+// another on the same engine, each running until it has lasted `w.seconds` of wall time AND
+// taken `w.steps` steps, so that neither a small case (many short steps) nor a large one (few
+// long steps) is timed over a blip. A window is cut at the cap (`w.cap_s`, reported as
+// window_capped) on a machine so busy that its steps crawl, after at least `w.seconds`. The
+// figure is the median window's particle-steps/s, with the fastest and slowest beside it.
+// `after` sees the engine once timed (for figures of the final state).
+ThroughputResult time_engine(const Case& c, int threads, const BenchWindow& w,
+                             Registry& registry,
                              const std::function<void(const Engine&)>& after = {}) {
     omp_set_num_threads(threads);
     const auto t0 = Clock::now();
     Engine e(c, registry);
     e.begin_stage(0);
-    for (int k = 0; k < 5; ++k) e.step();
+    {
+        const auto tw = Clock::now();
+        for (int k = 0; k < 5 || seconds_since(tw) < 0.5; ++k) e.step();
+    }
     ThroughputResult r;
     r.setup_s = seconds_since(t0);
     const RunStats before = e.stats();
     const double t_before = e.time();
     r.particles = static_cast<double>(e.particles().size());
-    const double budget = quick ? 3e6 : 3e7, wall_limit = quick ? 3.0 : 30.0;
-    const int max_steps = static_cast<int>(
-        std::clamp(budget / r.particles, quick ? 10.0 : 20.0, quick ? 300.0 : 1000.0));
-    const auto t1 = Clock::now();
-    const double c1 = process_cpu_s();
-    for (r.steps = 0; r.steps < max_steps && (r.steps < 5 || seconds_since(t1) < wall_limit);
-         ++r.steps)
-        e.step();
-    r.wall = seconds_since(t1);
-    r.cpu = process_cpu_s() - c1;
+    for (int k = 0; k < w.repeats; ++k) {
+        const auto t1 = Clock::now();
+        const double c1 = process_cpu_s();
+        int n = 0;
+        double wall = 0;
+        for (;;) {
+            e.step();
+            ++n;
+            wall = seconds_since(t1);
+            if (wall >= w.seconds && n >= w.steps) break;
+            if (wall >= std::max(w.cap_s, w.seconds)) {
+                r.window_capped = true;
+                break;
+            }
+        }
+        r.cpu += process_cpu_s() - c1;
+        r.wall += wall;
+        r.steps += n;
+        r.window_steps.push_back(n);
+        r.window_pss.push_back(r.particles * n / wall);
+    }
+    std::vector<double> sorted = r.window_pss;
+    std::sort(sorted.begin(), sorted.end());
+    const std::size_t m = sorted.size();
+    r.pss = m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
+    r.pss_min = sorted.front(), r.pss_max = sorted.back();
     r.threads = threads;
-    r.pss = r.particles * r.steps / r.wall;
     r.bpp = e.bytes() / e.particles().size();
     r.art_stress = e.artificial_stress_on();
     r.sim_time = e.time() - t_before;
@@ -206,14 +237,14 @@ ThroughputResult time_engine(const Case& c, int threads, bool quick, Registry& r
     return r;
 }
 
-ThroughputResult time_column(const std::string& model, double n_target, int threads, bool quick,
-                             Registry& registry) {
+ThroughputResult time_column(const std::string& model, double n_target, int threads,
+                             const BenchWindow& w, Registry& registry) {
     // About 200 rows over the 10 m height at 10^4, 400 at 10^5, 1000 at 10^6; the width
     // makes up the count (at least 5 columns).
     const double dx = n_target <= 2e4 ? 0.05 : (n_target <= 2e5 ? 0.025 : 0.01);
     const double cols = std::max(5.0, std::round(n_target * dx / 10.0));
     const Case c = parse_case(column_case(model, dx, cols * dx), "bench_column.toml", {}, registry);
-    ThroughputResult r = time_engine(c, threads, quick, registry);
+    ThroughputResult r = time_engine(c, threads, w, registry);
     r.model = model, r.target = n_target, r.dx = dx;
     return r;
 }
@@ -226,8 +257,8 @@ ThroughputResult time_column(const std::string& model, double n_target, int thre
 // of a few hundred steps at 1e5 particles is about 1 ms of the collapse: the mass has barely
 // started to move, so the neighbour lists are rarely rebuilt (`neighbour_rebuilds`); the accuracy
 // slice's Bui runs give the figure over a whole collapse at fewer particles.
-ThroughputResult time_collapse(const fs::path& configs, double n_target, int threads, bool quick,
-                               Registry& registry) {
+ThroughputResult time_collapse(const fs::path& configs, double n_target, int threads,
+                               const BenchWindow& w, Registry& registry) {
     const fs::path config = configs / "validation/bui2008_collapse.toml";
     double area = 0;
     for (const BodyCase& b : load_case(config, {}, registry).bodies)
@@ -238,7 +269,7 @@ ThroughputResult time_collapse(const fs::path& configs, double n_target, int thr
                               {"stabilisation.artificial_stress", "\"on\""}},
                              registry);
     double plastic = 0;
-    ThroughputResult r = time_engine(c, threads, quick, registry, [&plastic](const Engine& e) {
+    ThroughputResult r = time_engine(c, threads, w, registry, [&plastic](const Engine& e) {
         // share of the soil that has flowed plastically (eps_p > 0)
         const ParticleStore& ps = e.particles();
         const double* ep = ps.data(ps.require(field::eps_p));
@@ -268,6 +299,10 @@ void throughput_row(const ThroughputResult& r, const std::string& case_name,
     row["particle_steps_per_s"] = num(r.pss);
     row["particle_steps_per_cpu_s"] = num(r.particles * r.steps / r.cpu);
     row["per_core"] = num(r.pss / t);
+    row["repeats"] = std::to_string(r.window_pss.size());
+    row["particle_steps_per_s_min"] = num(r.pss_min);
+    row["particle_steps_per_s_max"] = num(r.pss_max);
+    row["spread"] = num((r.pss_max - r.pss_min) / r.pss);
     row["core_ns_per_particle_step"] = num(1e9 * t / r.pss);
     row["bytes_per_particle"] = std::to_string(r.bpp);
     row["artificial_stress"] = r.art_stress ? "on" : "off";
@@ -285,7 +320,21 @@ void throughput_row(const ThroughputResult& r, const std::string& case_name,
     j["wall_s"] = r.wall;
     j["cpu_s"] = r.cpu;
     j["setup_and_warm_up_s"] = r.setup_s;
-    j["particle_steps_per_s"] = r.pss;
+    j["particle_steps_per_s"] = r.pss;  // the median window's
+    j["particle_steps_per_s_min"] = r.pss_min;
+    j["particle_steps_per_s_max"] = r.pss_max;
+    j["spread"] = (r.pss_max - r.pss_min) / r.pss;  // (max - min) / median
+    {
+        Json ws = Json::Array{};
+        for (std::size_t k = 0; k < r.window_pss.size(); ++k) {
+            Json wk = Json::object();
+            wk["steps"] = r.window_steps[k];
+            wk["particle_steps_per_s"] = r.window_pss[k];
+            ws.push_back(wk);
+        }
+        j["windows"] = ws;
+    }
+    j["window_capped"] = r.window_capped;
     j["particle_steps_per_s_per_core"] = r.pss / t;
     // CPU time includes OpenMP spin-waiting: a fair figure on one thread only
     j["particle_steps_per_cpu_s"] = r.particles * r.steps / r.cpu;
@@ -627,6 +676,16 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
     for (double s : opt.spacings)
         if (!(s > 0) || !std::isfinite(s))
             throw InputError("--spacings " + num(s) + ": spacings must be positive (m)");
+    BenchWindow window = opt.window;
+    if (opt.quick) window.cap_s = std::min(window.cap_s, 30.0);
+    if (window.repeats < 1)
+        throw InputError("--repeats " + std::to_string(window.repeats) +
+                         ": the number of timed windows must be >= 1");
+    if (!(window.seconds > 0) || !std::isfinite(window.seconds))
+        throw InputError("--window " + num(window.seconds) +
+                         ": the shortest timed window must be positive (s)");
+    if (window.steps < 1)
+        throw InputError("--window-steps " + std::to_string(window.steps) + ": must be >= 1");
     for (double s : opt.sizes)
         if (!(s >= 100) || !(s <= 1e8))
             throw InputError("--sizes " + num(s) + ": particle counts must be in [100, 1e8]");
@@ -702,12 +761,22 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
     doc["cores"] = omp_get_num_procs();
     doc["load_average_start"] = load0;
     doc["machine_busy_at_start"] = loaded;
+    {
+        Json w = Json::object();
+        w["repeats"] = window.repeats;
+        w["min_seconds"] = window.seconds;
+        w["min_steps"] = window.steps;
+        w["cap_seconds"] = window.cap_s;
+        doc["throughput_window"] = w;
+    }
     std::vector<std::string> pngs;
 
     // ---- throughput and scaling
     const char* model_names[2] = {"linear_elastic", "drucker_prager"};
     const std::vector<double> sizes =
-        !opt.sizes.empty() ? opt.sizes : std::vector<double>{1e4, 1e5, 1e6};
+        !opt.sizes.empty() ? opt.sizes
+        : opt.quick        ? std::vector<double>{1e4, 1e5}
+                           : std::vector<double>{1e4, 1e5, 1e6};
     std::vector<ThroughputResult> tput;
     if (run_model[0] || run_model[1]) {
         Json rows = Json::Array{};
@@ -716,7 +785,7 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
             for (double n_target : sizes)
                 for (int t : threads) {
                     const ThroughputResult r =
-                        time_column(model_names[m], n_target, t, opt.quick, registry);
+                        time_column(model_names[m], n_target, t, window, registry);
                     tput.push_back(r);
                     std::map<std::string, std::string> row;
                     Json j;
@@ -725,11 +794,14 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
                     rows.push_back(j);
                     std::printf(
                         "bench: throughput %-14s %8.0f particles, %d thread(s): %6.3f M "
-                        "particle-steps/s "
-                        "(%5.3f M per core; %5.3f M per CPU-second), %zu B/particle%s\n",
-                        r.model.c_str(), r.particles, t, r.pss / 1e6, r.pss / t / 1e6,
-                        r.particles * r.steps / r.cpu / 1e6, r.bpp,
-                        r.art_stress ? ", artificial stress on" : "");
+                        "particle-steps/s, median of %zu windows (%.3f-%.3f, spread %.0f %%; "
+                        "%5.3f M per core; %5.3f M per CPU-second), %d steps in %.1f s, %zu "
+                        "B/particle%s%s\n",
+                        r.model.c_str(), r.particles, t, r.pss / 1e6, r.window_pss.size(),
+                        r.pss_min / 1e6, r.pss_max / 1e6, 100 * (r.pss_max - r.pss_min) / r.pss,
+                        r.pss / t / 1e6, r.particles * r.steps / r.cpu / 1e6, r.steps, r.wall,
+                        r.bpp, r.art_stress ? ", artificial stress on" : "",
+                        r.window_capped ? ", a window cut at the wall-time cap" : "");
                     std::fflush(stdout);
                 }
         }
@@ -834,7 +906,7 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
         Json rows = Json::Array{};
         for (double n_target : csizes)
             for (int t : threads) {
-                const ThroughputResult r = time_collapse(configs, n_target, t, opt.quick, registry);
+                const ThroughputResult r = time_collapse(configs, n_target, t, window, registry);
                 std::map<std::string, std::string> row;
                 Json j;
                 throughput_row(r, "bui2008_collapse", row, j);
@@ -842,9 +914,11 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
                 rows.push_back(j);
                 std::printf(
                     "bench: throughput collapse (drucker_prager) %8.0f particles, %d thread(s): "
-                    "%6.3f M particle-steps/s (%5.3f M per core), %zu B/particle, artificial "
+                    "%6.3f M particle-steps/s, median of %zu windows (spread %.0f %%; %5.3f M per "
+                    "core), %zu B/particle, artificial "
                     "stress %s, %.0f %% of the soil plastic, %zu neighbour rebuilds in %d steps\n",
-                    r.particles, t, r.pss / 1e6, r.pss / t / 1e6, r.bpp,
+                    r.particles, t, r.pss / 1e6, r.window_pss.size(),
+                    100 * (r.pss_max - r.pss_min) / r.pss, r.pss / t / 1e6, r.bpp,
                     r.art_stress ? "on" : "off", 100 * r.plastic_fraction, r.rebuilds, r.steps);
                 std::fflush(stdout);
             }

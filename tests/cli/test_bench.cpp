@@ -126,7 +126,8 @@ TEST_CASE(
     "timers") {
     const fs::path out = test::temp_dir("bench-tput");
     const Result r =
-        bench_cli("--quick --only throughput:drucker_prager --sizes 1000 2000 --threads 1 --out " +
+        bench_cli("--quick --only throughput:drucker_prager --sizes 1000 2000 --threads 1 "
+                  "--repeats 2 --window 0.3 --window-steps 50 --out " +
                   out.string());
     INFO(r.output);
     REQUIRE(r.code == 0);
@@ -147,6 +148,35 @@ TEST_CASE(
     }
     CHECK(test::read_file(out / "bench.json").find("\"cost_ratio_largest_to_smallest\"") !=
           std::string::npos);
+    // issue 22 section 2: each slice is the median of its windows, each window at least
+    // --window s long and --window-steps steps, min <= median <= max
+    const std::size_t reps = column(t, "repeats"), lo = column(t, "particle_steps_per_s_min"),
+                      hi = column(t, "particle_steps_per_s_max"),
+                      med = column(t, "particle_steps_per_s"), steps = column(t, "steps"),
+                      wall = column(t, "wall_s");
+    for (std::size_t k = 1; k < t.size(); ++k) {
+        CHECK(t[k][reps] == "2");
+        CHECK(std::stod(t[k][lo]) <= std::stod(t[k][med]));
+        CHECK(std::stod(t[k][med]) <= std::stod(t[k][hi]));
+        CHECK(std::stoi(t[k][steps]) >= 2 * 50);
+        CHECK(std::stod(t[k][wall]) >= 2 * 0.3);
+    }
+    const Json doc = parse_json_text(test::read_file(out / "bench.json"), "bench.json");
+    REQUIRE(doc.at("throughput_window.repeats"));
+    CHECK(doc.number_at("throughput_window.repeats") == 2);
+    const Json* rows = doc.get("throughput");
+    REQUIRE(rows);
+    REQUIRE(rows->array());
+    for (const Json& row : *rows->array()) {
+        const Json* ws = row.get("windows");
+        REQUIRE(ws);
+        REQUIRE(ws->array());
+        REQUIRE(ws->array()->size() == 2);
+        for (const Json& w : *ws->array()) CHECK(w.number_at("steps") >= 50);
+        const double a = (*ws->array())[0].number_at("particle_steps_per_s"),
+                     b = (*ws->array())[1].number_at("particle_steps_per_s");
+        CHECK(row.number_at("particle_steps_per_s") == doctest::Approx(0.5 * (a + b)));
+    }
 }
 
 TEST_CASE(
@@ -155,7 +185,9 @@ TEST_CASE(
     // The issue 3 benchmark at a tiny size: --sizes sets the soil particle count (default 1e5).
     const fs::path out = test::temp_dir("bench-collapse");
     const Result r = bench_cli(
-        "--quick --only throughput:collapse --sizes 2000 --threads 1 --out " + out.string());
+        "--quick --only throughput:collapse --sizes 2000 --threads 1 --repeats 1 --window 0.2 "
+        "--window-steps 20 --out " +
+        out.string());
     INFO(r.output);
     REQUIRE(r.code == 0);
     const Table t = read_csv(out / "bench.csv");
@@ -188,6 +220,12 @@ TEST_CASE(
     r = bench_cli("--only accuracy:geostatic --spacings 0 --out " + out.string());
     CHECK(r.code == 2);
     CHECK(r.output.find("--spacings") != std::string::npos);
+    r = bench_cli("--only throughput --repeats 0 --out " + out.string());
+    CHECK(r.code == 2);
+    CHECK(r.output.find("--repeats 0") != std::string::npos);
+    r = bench_cli("--only throughput --window 0 --out " + out.string());
+    CHECK(r.code == 2);
+    CHECK(r.output.find("--window 0") != std::string::npos);
     r = bench_cli("--only throughput --threads 0 --out " + out.string());
     CHECK(r.code == 2);
     CHECK(r.output.find("--threads 0") != std::string::npos);

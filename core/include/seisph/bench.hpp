@@ -21,8 +21,21 @@ namespace seisph {
 
 class Registry;
 
+/// How a throughput slice is timed (issue 22 section 2): `repeats` windows, each running until
+/// it has lasted `seconds` of wall time and taken `steps` steps, cut at `cap_s` (after at least
+/// `seconds`) on a machine too busy for that.
+struct BenchWindow {
+    int repeats = 3;
+    double seconds = 2.0;
+    int steps = 200;
+    double cap_s = 120.0;
+};
+
 struct BenchOptions {
     bool quick = false;
+    /// the throughput windows (--repeats, --window, --window-steps); --quick keeps them and
+    /// times fewer sizes (1e4 and 1e5 particles), with a 30 s cap
+    BenchWindow window;
     std::filesystem::path out = "bench";
     std::vector<int> threads;  ///< throughput thread counts; empty = 1 and all
     /// Parts to run: "throughput", "throughput:linear_elastic", "throughput:drucker_prager",
@@ -32,7 +45,8 @@ struct BenchOptions {
     /// tang with `tang`).
     std::vector<std::string> only;
     std::vector<double> spacings;  ///< replace the accuracy cases' spacings (empty = built in)
-    std::vector<double> sizes;     ///< replace the throughput particle counts (empty = built in)
+    std::vector<double> sizes;  ///< replace the throughput particle counts (empty = 1e4, 1e5, 1e6;
+                                ///< --quick 1e4, 1e5)
     int accuracy_threads = 1;      ///< threads of the accuracy runs (0 = all)
     int tang_threads = 0;          ///< threads of the time-to-solution run (0 = all)
     bool tang = false;             ///< also run the time-to-solution case (about 20 min)
