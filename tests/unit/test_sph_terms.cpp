@@ -222,6 +222,30 @@ TEST_CASE("artificial stress (Gray, Monaghan & Swift 2001): tensile principal st
     CHECK(R[1] == doctest::Approx(s * s * r1));
     CHECK(R[2] == doctest::Approx(c * s * r1));
 
+    // against the rotation it replaces (into the principal frame by atan2, and back), over
+    // stress states of every sign pattern, including pure shear and an isotropic state
+    auto by_rotation = [&](double sxx, double syy, double sxy, double (&out)[3]) {
+        const double t = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+        const double cc = std::cos(t), ss = std::sin(t), c2 = cc * cc, s2 = ss * ss, cs = cc * ss;
+        const double q1 = c2 * sxx + 2 * cs * sxy + s2 * syy, q2 = s2 * sxx - 2 * cs * sxy + c2 * syy;
+        const double a1 = q1 > 0 ? -eps * q1 / (r * r) : 0.0, a2 = q2 > 0 ? -eps * q2 / (r * r) : 0.0;
+        out[0] = c2 * a1 + s2 * a2, out[1] = s2 * a1 + c2 * a2, out[2] = cs * (a1 - a2);
+    };
+    const double states[][3] = {{1000, -500, 0},  {-500, 1000, 300}, {200, 300, 400},
+                                {-200, -300, 400}, {0, 0, 250},      {800, 800, 0},
+                                {-800, -800, 0},   {50, -4000, -20}, {1e-3, 2e-3, -5e-3},
+                                {3000, 1000, -1200}};
+    for (const auto& st : states) {
+        CAPTURE(st[0]);
+        CAPTURE(st[1]);
+        CAPTURE(st[2]);
+        double A[3], B[3];
+        sph::gray_artificial_stress(st[0], st[1], st[2], r, eps, A);
+        by_rotation(st[0], st[1], st[2], B);
+        const double scale = eps * (std::abs(st[0]) + std::abs(st[1]) + std::abs(st[2])) / (r * r);
+        for (int k = 0; k < 3; ++k) CHECK(std::abs(A[k] - B[k]) <= 1e-13 * scale);
+    }
+
     // pair term: T += f^n (R_i + R_j)
     double T[2][2] = {};
     const double Ri[3] = {1, 2, 3}, Rj[3] = {10, 20, 30};

@@ -86,17 +86,25 @@ struct MonaghanViscosity {
 /// Artificial stress of one particle (Gray, Monaghan & Swift 2001, eqs. 23-25; Monaghan 2000):
 /// in the principal frame of the in-plane stress, R' = -eps sigma' / rho^2 for each tensile
 /// principal stress, 0 for a compressive one, rotated back; R = (R_xx, R_yy, R_xy). Plane strain.
+/// Without trigonometry (issue 22): the principal stresses are p1,2 = m +- r with m the mean
+/// and r = sqrt(((sxx - syy) / 2)^2 + sxy^2); with both tensile R = -eps sigma / rho^2, with
+/// only p1 tensile R = -eps p1 / rho^2 n1 n1^T, where n1 n1^T = (sigma - p2 I) / (p1 - p2)
+/// (the spectral projector; p1 > 0 >= p2 makes r > 0). The same R as rotating into the frame
+/// of theta = atan2(2 sxy, sxx - syy) / 2 and back, to round-off (tests/unit/test_sph_terms.cpp).
 inline void gray_artificial_stress(double sxx, double syy, double sxy, double rho, double eps,
                                    double (&R)[3]) {
-    const double th = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
-    const double c = std::cos(th), sn = std::sin(th), c2 = c * c, s2 = sn * sn, cs = c * sn;
-    const double p1 = c2 * sxx + 2 * cs * sxy + s2 * syy;
-    const double p2 = s2 * sxx - 2 * cs * sxy + c2 * syy;
-    const double irho2 = 1.0 / (rho * rho);
-    const double r1 = p1 > 0 ? -eps * p1 * irho2 : 0.0, r2 = p2 > 0 ? -eps * p2 * irho2 : 0.0;
-    R[0] = c2 * r1 + s2 * r2;
-    R[1] = s2 * r1 + c2 * r2;
-    R[2] = cs * (r1 - r2);
+    const double m = 0.5 * (sxx + syy), d = 0.5 * (sxx - syy);
+    const double r = std::sqrt(d * d + sxy * sxy);
+    const double p1 = m + r, p2 = m - r;
+    const double k = -eps / (rho * rho);
+    if (!(p1 > 0)) {
+        R[0] = R[1] = R[2] = 0.0;
+    } else if (p2 > 0) {
+        R[0] = k * sxx, R[1] = k * syy, R[2] = k * sxy;
+    } else {
+        const double f = k * p1 / (2.0 * r);
+        R[0] = f * (sxx - p2), R[1] = f * (syy - p2), R[2] = f * sxy;
+    }
 }
 
 /// The pair factor of the artificial stress, both forms the code has:
