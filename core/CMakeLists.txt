@@ -26,6 +26,7 @@ set(SEISPH_CORE_SOURCES
   src/registry.cpp
   src/suite_stats.cpp
   src/sweep.cpp
+  src/verify.cpp
   src/wall.cpp)
 add_library(seisph-core SHARED ${SEISPH_CORE_SOURCES})
 add_library(seisph::core ALIAS seisph-core)

@@ -25,6 +25,7 @@
 #include "seisph/plot.hpp"
 #include "seisph/registry.hpp"
 #include "seisph/sweep.hpp"
+#include "seisph/verify.hpp"
 
 namespace fs = std::filesystem;
 

@@ -13,6 +13,7 @@
 #include "../test_util.hpp"
 #include "seisph/case.hpp"
 #include "seisph/post.hpp"
+#include "seisph/verify.hpp"
 
 namespace fs = std::filesystem;
 using namespace seisph;

@@ -16,6 +16,7 @@
 #include "seisph/case.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/post.hpp"
+#include "seisph/verify.hpp"
 
 namespace fs = std::filesystem;
 using namespace seisph;

@@ -12,6 +12,7 @@
 #include "seisph/json.hpp"
 #include "seisph/motion.hpp"
 #include "seisph/post.hpp"
+#include "seisph/verify.hpp"
 
 namespace seisph {
 

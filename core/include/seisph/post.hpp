@@ -28,14 +28,6 @@ struct MonitorSeries {
     std::vector<double> t, x, y, ux, uy, vx, vy, ax, ay;
 };
 
-struct VerificationResult {
-    std::string kind;
-    bool passed = true;
-    Json values = Json::object();
-    std::map<std::string, double> numbers;  ///< the same figures, for programs (tests)
-    std::vector<std::string> lines;         ///< human-readable: each error against its reference
-};
-
 struct Case;
 
 /// The particle state the metrics need. Rows are in original-id order (as particles/final.csv).
@@ -162,26 +154,6 @@ std::string stage_damping_text(const Case& c);
 Json run_metrics(const Engine& e);
 Json run_metrics(const Case& c, const PostParticles& p);
 
-/// Geostatic column: sigma_yy = -rho g (H - y0), sigma_xx = sigma_zz = K0 sigma_yy.
-VerificationResult verify_geostatic(const Engine& e);
-/// P-wave: speed from the arrival (peak) times at two monitors against sqrt(M / rho).
-VerificationResult verify_p_wave(const Engine& e, const std::vector<MonitorSeries>& monitors);
-/// Clamped plate: period of the tip's vertical velocity against Euler-Bernoulli (and, shown,
-/// Timoshenko).
-VerificationResult verify_cantilever(const Engine& e, const std::vector<MonitorSeries>& monitors);
-/// First-mode period (s) of a clamped-free Timoshenko beam of unit width, thickness H, length L
-/// (bending modulus E, shear modulus G, shear coefficient kappa, density rho); NaN beyond the
-/// frequency equation's range (b r s >= 1).
-double timoshenko_cantilever_period(double E, double G, double kappa, double rho, double H,
-                                    double L);
-/// Shear column: steady surface/base amplitude against 1/|cos(omega H/Vs)|; `base` is the
-/// recorded input motion.
-VerificationResult verify_harmonic_amplification(const Engine& e,
-                                                 const std::vector<MonitorSeries>& monitors,
-                                                 const MonitorSeries& base);
-/// Column: first resonance from the surface/base spectral ratio against Vs/(4H).
-VerificationResult verify_resonance(const Engine& e, const std::vector<MonitorSeries>& monitors,
-                                    const MonitorSeries& base);
 /// Angle (degrees) of the line between moved and static soil, in the initial configuration.
 double failure_angle_deg(const Engine& e);
 double failure_angle_deg(const Case& c, const PostParticles& p);
@@ -193,10 +165,4 @@ double failure_angle_deg(const Case& c, const PostParticles& p);
 /// gives the angle to the horizontal, atan(1 / |b|). Returns {time_s, peak_speed_m_s,
 /// angle_deg: {threshold: degrees or null}, rows: {threshold: rows fitted}}.
 Json primary_slip_metrics(const Case& c, const PostParticles& p);
-/// Dispatch on the case's [verification] kind.
-VerificationResult verify(const Engine& e, const std::vector<MonitorSeries>& monitors);
-
-/// Time of the peak of |y| with parabolic refinement (NaN when fewer than 3 samples).
-double peak_time(const std::vector<double>& t, const std::vector<double>& y);
-
 }  // namespace seisph
