@@ -28,6 +28,7 @@ struct Rcb {
     std::vector<std::uint32_t>& idx;
     Decomposition& out;
     std::vector<std::array<std::size_t, 2>>& leaf;  // per part: [lo, hi) in idx
+    double plane_tolerance;
 
     double w(std::uint32_t i) const { return p.weight ? static_cast<double>(p.weight[i]) : 1.0; }
     // The strict total order on dimension d: coordinate, then index.
@@ -141,8 +142,9 @@ struct Rcb {
                 if (p.x[cd][idx[i]] == c) ++tl, wtl += w(idx[i]);
             for (std::size_t i = k; i < hi; ++i)
                 if (p.x[cd][idx[i]] == c) ++tr, wtr += w(idx[i]);
-            const bool okA = k - tl >= kmin;  // ties to the right
-            const bool okB = k + tr <= kmax;  // ties to the left
+            const double tol = plane_tolerance * wtot;
+            const bool okA = k - tl >= kmin && wtl <= tol;  // ties to the right
+            const bool okB = k + tr <= kmax && wtr <= tol;  // ties to the left
             const double eA = std::abs(wl - wtl - target), eB = std::abs(wl + wtr - target);
             if (okA && (!okB || eA <= eB)) {
                 // left range: < c first, ties last
@@ -160,6 +162,10 @@ struct Rcb {
             } else {
                 by_index = true;
                 cut = c;
+                std::uint32_t ci = 0xffffffffu;
+                for (std::size_t i = k; i < hi; ++i)
+                    if (p.x[cd][idx[i]] == c) ci = std::min(ci, idx[i]);
+                nd.cut_index = ci;
             }
         }
         nd.dim = cd, nd.cut = cut, nd.by_index = by_index, nd.left_parts = nl;
@@ -195,14 +201,19 @@ double Decomposition::imbalance() const {
     return decomp::imbalance(weight);
 }
 
-int Decomposition::owner_of(const double* x) const {
+int Decomposition::owner_of(const double* x, std::uint32_t index) const {
     int k = 0;
-    while (tree[k].parts > 1) k = x[tree[k].dim] < tree[k].cut ? tree[k].left : tree[k].right;
+    while (tree[k].parts > 1) {
+        const CutNode& nd = tree[k];
+        const double v = x[nd.dim];
+        const bool left = v < nd.cut || (nd.by_index && v == nd.cut && index < nd.cut_index);
+        k = left ? nd.left : nd.right;
+    }
     return tree[k].first;
 }
 
 template <class T>
-Decomposition rcb(const Points<T>& pts, int parts) {
+Decomposition rcb(const Points<T>& pts, int parts, const RcbOptions& opt) {
     check_points(pts);
     if (parts < 1) throw std::invalid_argument("rcb: parts must be at least 1");
     if (static_cast<std::size_t>(parts) > pts.n)
@@ -226,7 +237,7 @@ Decomposition rcb(const Points<T>& pts, int parts) {
     std::vector<std::uint32_t> idx(pts.n);
     for (std::size_t i = 0; i < pts.n; ++i) idx[i] = static_cast<std::uint32_t>(i);
     std::vector<std::array<std::size_t, 2>> leaf(parts);
-    Rcb<T> r{pts, idx, out, leaf};
+    Rcb<T> r{pts, idx, out, leaf, opt.plane_tolerance};
 #pragma omp parallel
 #pragma omp single
     r.run(0, pts.n, 0, parts, 0);
@@ -480,8 +491,8 @@ bool needs_rebalance(std::span<const double> part_weight, double threshold) {
     return imbalance(part_weight) > threshold;
 }
 
-template Decomposition rcb<float>(const Points<float>&, int);
-template Decomposition rcb<double>(const Points<double>&, int);
+template Decomposition rcb<float>(const Points<float>&, int, const RcbOptions&);
+template Decomposition rcb<double>(const Points<double>&, int, const RcbOptions&);
 template Halo halo<float>(const Points<float>&, const Decomposition&, double);
 template Halo halo<double>(const Points<double>&, const Decomposition&, double);
 

@@ -126,9 +126,11 @@ void check_halo_against_brute_force(const Cloud<T>& cl, const Decomposition& d, 
 TEST_CASE("rcb: a 2D lattice into 2, 3, 4 and 7 parts, counts equal within one lattice row") {
     const int nx = 60, ny = 40;
     const auto cl = lattice(nx, ny);
+    RcbOptions planes;
+    planes.plane_tolerance = 1.0;  // a plane between lattice lines wherever one exists
     for (const int parts : {2, 3, 4, 7}) {
         CAPTURE(parts);
-        const Decomposition d = rcb(cl.view(), parts);
+        const Decomposition d = rcb(cl.view(), parts, planes);
         check_partition(cl, d, parts);
         const auto [mn, mx] = std::minmax_element(d.count.begin(), d.count.end());
         CHECK(*mx - *mn <= static_cast<std::uint64_t>(ny));  // one column of the lattice
@@ -149,8 +151,29 @@ TEST_CASE("rcb: a 2D lattice into 2, 3, 4 and 7 parts, counts equal within one l
             }
     }
     // 2 and 4 parts of 60 x 40: exact halves and quarters
-    CHECK(rcb(cl.view(), 2).count == std::vector<std::uint64_t>{1200, 1200});
-    CHECK(rcb(cl.view(), 4).count == std::vector<std::uint64_t>{600, 600, 600, 600});
+    CHECK(rcb(cl.view(), 2, planes).count == std::vector<std::uint64_t>{1200, 1200});
+    CHECK(rcb(cl.view(), 4, planes).count == std::vector<std::uint64_t>{600, 600, 600, 600});
+}
+
+TEST_CASE("rcb: at the exact median (plane_tolerance 0) lattice counts are equal to one point") {
+    const auto cl = lattice(60, 40);
+    RcbOptions exact;
+    exact.plane_tolerance = 0.0;
+    for (const int parts : {3, 7, 11}) {
+        CAPTURE(parts);
+        for (const Decomposition& d : {rcb(cl.view(), parts, exact), rcb(cl.view(), parts)}) {
+            check_partition(cl, d, parts);
+            const auto [mn, mx] = std::minmax_element(d.count.begin(), d.count.end());
+            CHECK(*mx - *mn <= 1);  // the default tolerance (0.1 %) is below a column here
+            // 3 parts: 800 points each, 20 whole columns; 7 and 11 cut through columns
+            CHECK((parts == 3 ? d.cuts_by_index == 0 : d.cuts_by_index > 0));
+            // with the point index, the cuts reproduce the assignment exactly
+            for (std::size_t i = 0; i < cl.n(); ++i) {
+                const double x[2] = {cl.c[0][i], cl.c[1][i]};
+                REQUIRE(d.owner_of(x, static_cast<std::uint32_t>(i)) == d.owner[i]);
+            }
+        }
+    }
 }
 
 TEST_CASE("rcb: the first cut lies across the longest extent, at the proportional median") {
@@ -167,8 +190,10 @@ TEST_CASE("rcb: a 3D lattice (float and double) into 3, 5 and 7 parts") {
     const auto cf = lattice<float>(20, 15, 10);
     for (const int parts : {3, 5, 7}) {
         CAPTURE(parts);
-        const Decomposition d = rcb(cd.view(), parts);
-        const Decomposition f = rcb(cf.view(), parts);
+        RcbOptions planes;
+        planes.plane_tolerance = 1.0;
+        const Decomposition d = rcb(cd.view(), parts, planes);
+        const Decomposition f = rcb(cf.view(), parts, planes);
         check_partition(cd, d, parts);
         CHECK(d.owner == f.owner);  // integer lattice: float and double coordinates agree
         const auto [mn, mx] = std::minmax_element(d.count.begin(), d.count.end());
@@ -214,6 +239,10 @@ TEST_CASE("rcb: all points at one place are split by index, cleanly") {
     CHECK(d.cuts_by_index == 2);
     const auto [mn, mx] = std::minmax_element(d.count.begin(), d.count.end());
     CHECK(*mx - *mn <= 1);
+    for (std::uint32_t i = 0; i < 10; ++i) {
+        const double x[3] = {1.5, -2.0, 7.0};
+        CHECK(d.owner_of(x, i) == d.owner[i]);
+    }
     // every point sees every other within any positive width: each is a ghost of both other parts
     const Halo h = halo(cl.view(), d, 0.1);
     for (int p = 0; p < 3; ++p) CHECK(h.ghosts(p) == 10 - d.count[p]);

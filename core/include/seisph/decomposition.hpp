@@ -35,15 +35,17 @@ struct Box {
 };
 
 /// One node of the cut tree. A node covers parts [first, first + parts); an inner node sends
-/// x[dim] < cut to its left child (the first `left_parts` parts) and x[dim] >= cut to its
-/// right child. `by_index`: the points could not be separated by a plane at the weighted
-/// median (equal coordinates straddle it, e.g. all points equal), so the cut also orders by
-/// point index; owner_of then sends points with x[dim] == cut to the right.
+/// x[dim] < cut to its left child (the first `left_parts` parts) and x[dim] > cut to its
+/// right child. A plane cut (by_index false) sends x[dim] == cut right too. `by_index`: equal
+/// coordinates straddle the weighted median (a lattice plane, or all points equal) and moving
+/// them to one side would cost more than RcbOptions::plane_tolerance, so the cut orders them
+/// by point index: x[dim] == cut goes left when the index is below cut_index.
 struct CutNode {
     int first = 0, parts = 1;
     int dim = -1;  ///< -1: a leaf (parts == 1)
     double cut = 0;
     bool by_index = false;
+    std::uint32_t cut_index = 0;
     int left_parts = 0;
     int left = -1, right = -1;  ///< child node indices
 };
@@ -61,17 +63,26 @@ struct Decomposition {
     /// max part weight / mean part weight (1 = perfect).
     double imbalance() const;
     /// The part whose cut region holds point x (x[0..dim)): the owner a point that has moved
-    /// would get under the same cuts.
-    int owner_of(const double* x) const;
+    /// would get under the same cuts. `index` decides at by_index cuts (the point's index in
+    /// the decomposed set reproduces `owner` exactly; the default sends such ties right).
+    int owner_of(const double* x, std::uint32_t index = 0xffffffffu) const;
+};
+
+struct RcbOptions {
+    /// A cut that falls inside a run of equal coordinates moves to the nearer side of the run
+    /// (a plane between lattice lines) when that shifts at most this fraction of the weight it
+    /// divides; otherwise the run is split by index at the exact weighted median. 0: always
+    /// the exact median (counts equal to one point); 1: a plane wherever one exists.
+    double plane_tolerance = 0.001;
 };
 
 /// Weighted RCB into `parts` parts: each cut lies across the longest extent of the points it
 /// divides, at the weighted median scaled to the parts on each side (a set going to 7 parts is
-/// cut 3 : 4), moved off any run of equal coordinates to the nearer side so that the cut is a
-/// plane. Throws std::invalid_argument for parts < 1, more parts than points, dim outside
+/// cut 3 : 4), moved off a run of equal coordinates to the nearer side (a plane) within
+/// opt.plane_tolerance. Throws std::invalid_argument for parts < 1, more parts than points, dim outside
 /// 1..3, n >= 2^32, or a weight that is not positive and finite.
 template <class T>
-Decomposition rcb(const Points<T>& pts, int parts);
+Decomposition rcb(const Points<T>& pts, int parts, const RcbOptions& opt = {});
 
 /// The ghosts of each part for halo width w: the points of other parts that lie strictly
 /// within w (Euclidean, r < w) of at least one point of the part, found by a cell search with
