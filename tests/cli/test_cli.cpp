@@ -683,3 +683,23 @@ TEST_CASE("a slope generated from its dimensions validates and holds area / dx^2
                         0.5 * 2.0 * 2.0 / std::tan(40.0 * 3.14159265358979 / 180.0) + 3.0 * 2.0;
     CHECK(n == doctest::Approx(area / 0.01).epsilon(0.02));
 }
+
+TEST_CASE("decompose prints the halo and efficiency table of a generated slope, refuses bad input") {
+    const Result r = seisph_cli("decompose --particles 20000 --ranks 1 4 8 --threads 1");
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    const auto at = r.output.find("particles at dx");
+    REQUIRE(at != std::string::npos);
+    const auto start = r.output.rfind(", ", at) + 2;
+    const double n = std::stod(r.output.substr(start));
+    CHECK(n == doctest::Approx(20000).epsilon(0.03));  // 150,000 m^3 at dx = cbrt(7.5)
+    // one row per rank count; one rank has no halo
+    CHECK(r.output.find("\n| 1 | ") != std::string::npos);
+    CHECK(r.output.find(" | 1.0000 | 0.000 | 0.000 | 0.0 | 0 | 0 | 0 | ") != std::string::npos);
+    CHECK(r.output.find("\n| 4 | ") != std::string::npos);
+    CHECK(r.output.find("\n| 8 | ") != std::string::npos);
+    const Result bad = seisph_cli("decompose --particles 10");
+    CHECK(bad.code == 2);
+    CHECK(bad.output.find("--particles") != std::string::npos);
+    CHECK(seisph_cli("decompose --particles 2000 --ranks 0").code == 2);
+}
