@@ -37,6 +37,14 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options filesystem)
 find_package(tomlplusplus REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PNG REQUIRED)
+# Issue 21: the MPI layer of the domain decomposition (libseisph-mpi, core/src/mpi_comm.cpp) and
+# its mpirun tests (tests/mpi). ON when CMake finds MPI; a build without MPI builds and runs as
+# before (the decomposition itself, seisph/decomposition.hpp, needs no MPI).
+find_package(MPI COMPONENTS CXX QUIET)
+option(SEISPH_MPI "Build the MPI layer (libseisph-mpi) and its mpirun tests" ${MPI_CXX_FOUND})
+if(SEISPH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "SEISPH_MPI is ON but CMake found no MPI (Debian: libopenmpi-dev openmpi-bin)")
+endif()
 
 # Build-tree layout mirrors the install layout so that the executable finds
 # its plugins at ../lib/seisph/plugins in both.

@@ -9,9 +9,10 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program-options-dev \
            libboost-filesystem-dev libtomlplusplus-dev doctest-dev libpng-dev \
-           slurm-wlm munge
+           slurm-wlm munge libopenmpi-dev openmpi-bin
 # slurm-wlm and munge: the Slurm scheduler's test (tests/cli/test_slurm.cpp) starts its own
-# slurmctld, slurmd and munged on localhost.
+# slurmctld, slurmd and munged on localhost. Open MPI: the MPI layer (SEISPH_MPI, on when CMake
+# finds it) and its mpirun tests (tests/mpi).
 
 # The fuzz target only: clang with libFuzzer (in libclang-rt-14-dev) and its OpenMP runtime.
 FUZZ_PACKAGES = clang clang-14 libclang-rt-14-dev libomp-14-dev

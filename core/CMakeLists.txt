@@ -39,6 +39,13 @@ target_link_libraries(seisph-core
   PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG Eigen3::Eigen ${CMAKE_DL_LIBS})
 set_target_properties(seisph-core PROPERTIES OUTPUT_NAME seisph-core)
 
+# The MPI layer (SEISPH_MPI): ghost exchange, migration, global reductions. Not yet used by the
+# engine or the CLI, so not installed.
+if(SEISPH_MPI)
+  add_library(seisph-mpi SHARED src/mpi_comm.cpp)
+  target_link_libraries(seisph-mpi PUBLIC seisph-core MPI::MPI_CXX)
+endif()
+
 # One file per command (cli/cmd_<name>.cpp registers itself); new commands need no edit here.
 file(GLOB SEISPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(seisph ${SEISPH_CLI_SOURCES})

@@ -96,6 +96,17 @@ seisph_add_test(robustness_tests LABEL fast SOURCES cli/test_checkpoint.cpp cli/
 # PACKAGES); the test fails, saying why, where they cannot start. 50-80 s on 2 cores.
 seisph_add_test(slurm_tests LABEL slow SOURCES cli/test_slurm.cpp)
 
+# The MPI layer under a real mpirun on 1, 2 and 4 ranks (issue 21 s. 1): mpi_check is the MPI
+# program, mpi_tests the doctest cases that start it (Open MPI's mpirun, --oversubscribe).
+if(SEISPH_MPI)
+  add_executable(mpi_check mpi/mpi_check.cpp)
+  target_link_libraries(mpi_check PRIVATE seisph-mpi)
+  seisph_add_test(mpi_tests LABEL fast SOURCES mpi/test_mpi.cpp)
+  target_compile_definitions(mpi_tests PRIVATE SEISPH_MPI_CHECK="$<TARGET_FILE:mpi_check>"
+    SEISPH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_tests mpi_check)
+endif()
+
 # The out-of-tree plugin SDK (install, find_package(seisph), seisph_add_plugin, --plugin-path).
 add_test(NAME "sdk: an out-of-tree plugin builds against the installed SDK and runs"
   COMMAND ${PROJECT_SOURCE_DIR}/tests/sdk/test_sdk.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
@@ -106,6 +117,7 @@ add_test(NAME "test names: every doctest case runs under ctest (no ';' in a name
   COMMAND ${PROJECT_SOURCE_DIR}/tests/check_test_names.sh
     $<TARGET_FILE:unit_tests> $<TARGET_FILE:plugin_tests> $<TARGET_FILE:verification_tests>
     $<TARGET_FILE:cli_tests> $<TARGET_FILE:sweep_tests> $<TARGET_FILE:robustness_tests>
-    $<TARGET_FILE:slurm_tests> $<$<BOOL:${SEISPH_BUILD_3D}>:$<TARGET_FILE:verification3d_tests>>)
+    $<TARGET_FILE:slurm_tests> $<$<BOOL:${SEISPH_BUILD_3D}>:$<TARGET_FILE:verification3d_tests>>
+    $<$<BOOL:${SEISPH_MPI}>:$<TARGET_FILE:mpi_tests>>)
 set_tests_properties("test names: every doctest case runs under ctest (no ';' in a name)"
   PROPERTIES LABELS fast)

@@ -438,6 +438,47 @@ Halo halo(const Points<T>& pts, const Decomposition& dc, double w) {
     return h;
 }
 
+RankPlan rank_plan(const Halo& h, std::span<const std::int32_t> owner, int rank) {
+    const int P = static_cast<int>(h.offset.size()) - 1;
+    if (P < 1 || rank < 0 || rank >= P)
+        throw std::invalid_argument("rank_plan: rank " + std::to_string(rank) + " of " +
+                                    std::to_string(P) + " parts");
+    RankPlan rp;
+    rp.rank = rank;
+    constexpr std::uint32_t kNone = 0xffffffffu;
+    std::vector<std::uint32_t> local(owner.size(), kNone);
+    for (std::size_t i = 0; i < owner.size(); ++i) {
+        if (owner[i] < 0 || owner[i] >= P)
+            throw std::invalid_argument("rank_plan: owner of point " + std::to_string(i) +
+                                        " outside [0, " + std::to_string(P) + ")");
+        if (owner[i] == rank) {
+            local[i] = static_cast<std::uint32_t>(rp.global.size());
+            rp.global.push_back(static_cast<std::uint32_t>(i));
+        }
+    }
+    rp.owned = rp.global.size();
+    for (const std::uint32_t q : h.index)
+        if (q >= owner.size()) throw std::invalid_argument("rank_plan: the halo is of another set");
+    // receive: my ghosts, grouped by owner (stable: ascending index within a group)
+    std::vector<std::uint32_t> mine(h.ghosts_of(rank).begin(), h.ghosts_of(rank).end());
+    std::stable_sort(mine.begin(), mine.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return owner[a] < owner[b]; });
+    for (const std::uint32_t q : mine) {
+        if (rp.recv.empty() || rp.recv.back().rank != owner[q]) rp.recv.push_back({owner[q], {}});
+        rp.recv.back().local.push_back(static_cast<std::uint32_t>(rp.global.size()));
+        rp.global.push_back(q);
+    }
+    // send: my points in the other parts' ghost lists
+    for (int p = 0; p < P; ++p) {
+        if (p == rank) continue;
+        RankPlan::Peer peer{p, {}};
+        for (const std::uint32_t q : h.ghosts_of(p))
+            if (owner[q] == rank) peer.local.push_back(local[q]);
+        if (!peer.local.empty()) rp.send.push_back(std::move(peer));
+    }
+    return rp;
+}
+
 Migration migration_plan(std::span<const std::int32_t> old_owner,
                          std::span<const std::int32_t> new_owner, int parts) {
     if (old_owner.size() != new_owner.size())

@@ -385,3 +385,35 @@ TEST_CASE("rebalance: imbalance of the current assignment against a threshold") 
     CHECK_FALSE(needs_rebalance(e.weight, 1.1));  // within one column of 20 (of 200 a part)
     CHECK(migration_plan(owner, e.owner, 4).moved() > 0);
 }
+
+TEST_CASE("rank_plan: what each rank sends is what the receiving rank's ghost slots expect") {
+    const auto cl = lattice(24, 18, 1, 0.1, 0.02, 9);
+    const Decomposition d = rcb(cl.view(), 5);
+    const Halo h = halo(cl.view(), d, 0.25);
+    std::vector<RankPlan> plans;
+    for (int r = 0; r < 5; ++r) plans.push_back(rank_plan(h, d.owner, r));
+    for (int r = 0; r < 5; ++r) {
+        const RankPlan& rp = plans[r];
+        CHECK(rp.owned == d.count[r]);
+        CHECK(rp.size() == rp.owned + h.ghosts(r));
+        for (std::size_t k = 0; k < rp.owned; ++k) CHECK(d.owner[rp.global[k]] == r);
+        CHECK(std::is_sorted(rp.global.begin(), rp.global.begin() + rp.owned));
+        // every receive matches the sender's send list, point for point and in order
+        for (const auto& in : rp.recv) {
+            const RankPlan& src = plans[in.rank];
+            const auto it = std::find_if(src.send.begin(), src.send.end(),
+                                         [&](const auto& p) { return p.rank == r; });
+            REQUIRE(it != src.send.end());
+            REQUIRE(it->local.size() == in.local.size());
+            for (std::size_t k = 0; k < in.local.size(); ++k) {
+                CHECK(in.local[k] >= rp.owned);
+                CHECK(src.global[it->local[k]] == rp.global[in.local[k]]);
+                CHECK(it->local[k] < src.owned);
+            }
+        }
+        std::size_t sends = 0;
+        for (const auto& m : h.messages) sends += m.from == r;
+        CHECK(rp.send.size() == sends);
+    }
+    CHECK_THROWS_AS(rank_plan(h, d.owner, 5), std::invalid_argument);
+}

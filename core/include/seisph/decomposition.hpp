@@ -107,6 +107,24 @@ struct Halo {
 template <class T>
 Halo halo(const Points<T>& pts, const Decomposition& d, double w);
 
+/// One rank's view of a Halo, for the exchange: its owned points are local [0, owned), in
+/// ascending point index, and its ghosts follow in slots [owned, owned + ghosts), grouped by
+/// the rank that owns them (ascending), ascending point index within a group, which is the
+/// order in which that rank sends them.
+struct RankPlan {
+    struct Peer {
+        int rank = 0;
+        std::vector<std::uint32_t> local;  ///< send: owned local indices; receive: ghost slots
+    };
+    int rank = 0;
+    std::size_t owned = 0;
+    std::vector<std::uint32_t> global;  ///< point index of each local slot (owned, then ghosts)
+    std::vector<Peer> send, recv;       ///< ascending rank
+    std::size_t size() const { return global.size(); }
+};
+/// Throws std::invalid_argument when owner does not fit h or rank is outside it.
+RankPlan rank_plan(const Halo& h, std::span<const std::int32_t> owner, int rank);
+
 /// Who sends which points where when the assignment changes (at a neighbour rebuild or a
 /// rebalance): one message per (from, to) pair with from != to.
 struct Migration {

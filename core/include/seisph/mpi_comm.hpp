@@ -1,0 +1,71 @@
+// The MPI layer of the domain decomposition (issue 21 section 1): ghost exchange of selected
+// per-particle columns, particle migration between ranks, and the global reductions of a step
+// (min of dt, OR of the health flags, sums of energies). Built as libseisph-mpi when CMake
+// finds MPI (SEISPH_MPI); the header does not include <mpi.h>. Not yet wired into the engine.
+//
+// A rank's particles are columns of doubles (ParticleStore's layout), owned particles in
+// [0, owned) and ghost slots after them, as decomp::RankPlan lays them out.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "seisph/decomposition.hpp"
+
+namespace seisph::mpi {
+
+/// MPI_Init_thread (MPI_THREAD_FUNNELED: OpenMP threads inside a rank, MPI calls from the
+/// master thread) for the life of the object, MPI_Finalize at its end.
+class Environment {
+  public:
+    Environment(int& argc, char**& argv);
+    ~Environment();
+    Environment(const Environment&) = delete;
+    Environment& operator=(const Environment&) = delete;
+};
+
+/// A duplicate of MPI_COMM_WORLD (MPI must be initialised).
+class Comm {
+  public:
+    Comm();
+    ~Comm();
+    Comm(const Comm&) = delete;
+    Comm& operator=(const Comm&) = delete;
+    int rank() const;
+    int size() const;
+
+    /// Global reductions; every rank gets the result.
+    double min(double v) const;  ///< the adaptive dt
+    double max(double v) const;
+    double sum(double v) const;  ///< energies (rank order of MPI's tree: equal to rounding)
+    std::uint64_t sum(std::uint64_t v) const;
+    bool any(bool v) const;  ///< health flags
+    std::vector<double> allgather(double v) const;  ///< e.g. each rank's weight, for rebalancing
+
+    /// Ghost exchange: for each column (size >= plan.size()), the values of plan.send's
+    /// owned particles go to their peers, and the values received fill the ghost slots.
+    /// One message per peer with all columns packed.
+    void exchange(const decomp::RankPlan& plan, std::span<double* const> columns) const;
+
+    /// Migration: sends each particle to dest[i] (a rank) and receives the particles others
+    /// send here; p keeps the particles that stay and the arrivals, sorted by id (so the order
+    /// does not depend on where a particle came from). Returns how many left this rank.
+    std::size_t migrate(struct Particles& p, std::span<const std::int32_t> dest) const;
+
+    struct Impl;
+
+  private:
+    std::unique_ptr<Impl> impl_;
+};
+
+/// One rank's particles for migration: a stable id per particle and its columns (all the same
+/// length as id; every rank carries the same number of columns).
+struct Particles {
+    std::vector<std::uint64_t> id;
+    std::vector<std::vector<double>> column;
+    std::size_t size() const { return id.size(); }
+};
+
+}  // namespace seisph::mpi
