@@ -39,12 +39,23 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PNG REQUIRED)
 # Issue 21: the MPI layer of the domain decomposition (libseisph-mpi, core/src/mpi_comm.cpp) and
 # its mpirun tests (tests/mpi). ON when CMake finds MPI; a build without MPI builds and runs as
-# before (the decomposition itself, seisph/decomposition.hpp, needs no MPI).
-find_package(MPI COMPONENTS CXX QUIET)
-option(SEISPH_MPI "Build the MPI layer (libseisph-mpi) and its mpirun tests" ${MPI_CXX_FOUND})
-if(SEISPH_MPI AND NOT MPI_CXX_FOUND)
-  message(FATAL_ERROR "SEISPH_MPI is ON but CMake found no MPI (Debian: libopenmpi-dev openmpi-bin)")
+# before (the decomposition itself, seisph/decomposition.hpp, needs no MPI). AUTO decides at each
+# configure, so a build directory made before MPI was installed picks it up.
+set(SEISPH_MPI AUTO CACHE STRING "The MPI layer (libseisph-mpi) and its mpirun tests: AUTO (when MPI is found), ON, OFF")
+set_property(CACHE SEISPH_MPI PROPERTY STRINGS AUTO ON OFF)
+if(SEISPH_MPI STREQUAL "AUTO")
+  find_package(MPI COMPONENTS CXX QUIET)
+  set(SEISPH_WITH_MPI ${MPI_CXX_FOUND})
+elseif(SEISPH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "SEISPH_MPI is ON but CMake found no MPI (Debian: libopenmpi-dev openmpi-bin)")
+  endif()
+  set(SEISPH_WITH_MPI ON)
+else()
+  set(SEISPH_WITH_MPI OFF)
 endif()
+message(STATUS "seisph: MPI layer (SEISPH_MPI=${SEISPH_MPI}): ${SEISPH_WITH_MPI}")
 
 # Build-tree layout mirrors the install layout so that the executable finds
 # its plugins at ../lib/seisph/plugins in both.

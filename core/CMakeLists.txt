@@ -41,7 +41,7 @@ set_target_properties(seisph-core PROPERTIES OUTPUT_NAME seisph-core)
 
 # The MPI layer (SEISPH_MPI): ghost exchange, migration, global reductions. Not yet used by the
 # engine or the CLI, so not installed.
-if(SEISPH_MPI)
+if(SEISPH_WITH_MPI)
   add_library(seisph-mpi SHARED src/mpi_comm.cpp)
   target_link_libraries(seisph-mpi PUBLIC seisph-core MPI::MPI_CXX)
 endif()

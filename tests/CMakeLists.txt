@@ -98,7 +98,7 @@ seisph_add_test(slurm_tests LABEL slow SOURCES cli/test_slurm.cpp)
 
 # The MPI layer under a real mpirun on 1, 2 and 4 ranks (issue 21 s. 1): mpi_check is the MPI
 # program, mpi_tests the doctest cases that start it (Open MPI's mpirun, --oversubscribe).
-if(SEISPH_MPI)
+if(SEISPH_WITH_MPI)
   add_executable(mpi_check mpi/mpi_check.cpp)
   target_link_libraries(mpi_check PRIVATE seisph-mpi)
   seisph_add_test(mpi_tests LABEL fast SOURCES mpi/test_mpi.cpp)
@@ -118,6 +118,6 @@ add_test(NAME "test names: every doctest case runs under ctest (no ';' in a name
     $<TARGET_FILE:unit_tests> $<TARGET_FILE:plugin_tests> $<TARGET_FILE:verification_tests>
     $<TARGET_FILE:cli_tests> $<TARGET_FILE:sweep_tests> $<TARGET_FILE:robustness_tests>
     $<TARGET_FILE:slurm_tests> $<$<BOOL:${SEISPH_BUILD_3D}>:$<TARGET_FILE:verification3d_tests>>
-    $<$<BOOL:${SEISPH_MPI}>:$<TARGET_FILE:mpi_tests>>)
+    $<$<BOOL:${SEISPH_WITH_MPI}>:$<TARGET_FILE:mpi_tests>>)
 set_tests_properties("test names: every doctest case runs under ctest (no ';' in a name)"
   PROPERTIES LABELS fast)
