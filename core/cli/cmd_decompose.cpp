@@ -44,7 +44,8 @@ Slope make_slope(double n_target) {
     for (auto& v : s.c) v.reserve(est);
     for (long i = 0; i < nx; ++i) {
         const double x = (i + 0.5) * s.dx;
-        const long nz = std::lround(std::floor(surface(x) / s.dx + 0.5));  // centres below the surface
+        const long nz =
+            std::lround(std::floor(surface(x) / s.dx + 0.5));  // centres below the surface
         for (long j = 0; j < ny; ++j)
             for (long k = 0; k < nz; ++k) {
                 s.c[0].push_back(static_cast<float>(x));
@@ -81,7 +82,8 @@ int cmd_decompose(const std::vector<std::string>& args) {
         "halo width in dx (default 2.52: support 2h + skin 0.1h, h = 1.2 dx)")(
         "ns-2d", po::value(&ns2d),
         "measured 2D cost, core-ns per particle-step (default 324: README bench, elastic, 10^6)")(
-        "ns", po::value(&ns), "3D cost per particle-step (default: ns-2d scaled by the neighbour count)")(
+        "ns", po::value(&ns),
+        "3D cost per particle-step (default: ns-2d scaled by the neighbour count)")(
         "bandwidth", po::value(&bandwidth), "network bandwidth per rank, GB/s (default 0.4)")(
         "latency", po::value(&latency), "latency per message, us (default 2)")(
         "threads", po::value(&threads), "OpenMP threads (default all)");
@@ -130,10 +132,11 @@ int cmd_decompose(const std::vector<std::string>& args) {
     constexpr int kBytesStep = kBytesA + kBytesB;
 
     std::cout << "seisph decompose: a 3D slope (" << kL << " x " << kW << " m, base " << kBase
-              << " m, a " << kRise << " m 45-degree slope), " << n << " particles at dx = "
-              << fmtd("%.4g", s.dx) << " m (float coordinates), generated in "
-              << fmtd("%.1f", t_gen) << " s; halo width " << halo_dx << " dx = "
-              << fmtd("%.4g", w) << " m; " << omp_get_max_threads() << " threads\n";
+              << " m, a " << kRise << " m 45-degree slope), " << n
+              << " particles at dx = " << fmtd("%.4g", s.dx)
+              << " m (float coordinates), generated in " << fmtd("%.1f", t_gen) << " s; halo width "
+              << halo_dx << " dx = " << fmtd("%.4g", w) << " m; " << omp_get_max_threads()
+              << " threads\n";
     std::cout << "Exchanged per ghost and step: " << kBytesA
               << " B before the forces (pos, vel, rho, stress) + " << kBytesB
               << " B before the rates (vel) = " << kBytesStep << " B\n";
@@ -144,7 +147,8 @@ int cmd_decompose(const std::vector<std::string>& args) {
               << latency << " us latency plus its bytes at " << bandwidth
               << " GB/s per rank (send or receive, the larger), not overlapped; two allreduces "
                  "(dt, health) of "
-              << latency << " us x log2(ranks); efficiency = (N x cost / ranks) / (slowest rank's "
+              << latency
+              << " us x log2(ranks); efficiency = (N x cost / ranks) / (slowest rank's "
                  "compute + communication)\n\n";
     std::cout << "| ranks | particles/rank | imbalance | halo fraction mean | max | neighbour "
                  "ranks mean | max | MB per step (all ranks) | max per rank (MB) | compute ms | "
@@ -163,26 +167,27 @@ int cmd_decompose(const std::vector<std::string>& args) {
         double fsum = 0, fmax = 0, nsum = 0, nmax = 0, worst = 0, comp_max = 0, comm_max = 0;
         const double lg = std::ceil(std::log2(std::max(P, 2)));
         for (int p = 0; p < P; ++p) {
-            const double own = static_cast<double>(d.count[p]), gh = static_cast<double>(h.ghosts(p));
+            const double own = static_cast<double>(d.count[p]),
+                         gh = static_cast<double>(h.ghosts(p));
             const double f = gh / own;
             fsum += f, fmax = std::max(fmax, f);
             const double nbm = std::max(nb_out[p], nb_in[p]);
             nsum += nb_in[p], nmax = std::max(nmax, nbm);
             const double comp = own * ns * 1e-9;
             const double bytes = std::max(sent[p], gh);  // ghosts sent or received
-            const double comm = 2 * nbm * latency * 1e-6 +
-                                bytes * kBytesStep / (bandwidth * 1e9) + 2 * lg * latency * 1e-6;
+            const double comm = 2 * nbm * latency * 1e-6 + bytes * kBytesStep / (bandwidth * 1e9) +
+                                2 * lg * latency * 1e-6;
             if (comp + comm > worst) worst = comp + comm, comp_max = comp, comm_max = comm;
         }
         const double ideal = static_cast<double>(n) * ns * 1e-9 / P;
         std::cout << "| " << P << " | " << fmtd("%.3g", double(n) / P) << " | "
                   << fmtd("%.4f", d.imbalance()) << " | " << fmtd("%.3f", fsum / P) << " | "
-                  << fmtd("%.3f", fmax) << " | " << fmtd("%.1f", nsum / P) << " | " << nmax
-                  << " | " << fmtd("%.4g", double(h.index.size()) * kBytesStep / 1e6) << " | "
+                  << fmtd("%.3f", fmax) << " | " << fmtd("%.1f", nsum / P) << " | " << nmax << " | "
+                  << fmtd("%.4g", double(h.index.size()) * kBytesStep / 1e6) << " | "
                   << fmtd("%.3g", *std::max_element(sent.begin(), sent.end()) * kBytesStep / 1e6)
                   << " | " << fmtd("%.4g", comp_max * 1e3) << " | " << fmtd("%.3g", comm_max * 1e3)
-                  << " | " << fmtd("%.3f", ideal / worst) << " | " << fmtd("%.1f", t_rcb)
-                  << " | " << fmtd("%.1f", t_halo) << " |\n"
+                  << " | " << fmtd("%.3f", ideal / worst) << " | " << fmtd("%.1f", t_rcb) << " | "
+                  << fmtd("%.1f", t_halo) << " |\n"
                   << std::flush;
     }
     std::cout << "\npeak memory " << fmtd("%.2f", peak_rss_bytes() / (1 << 30)) << " GiB\n";

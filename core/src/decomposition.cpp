@@ -149,12 +149,12 @@ struct Rcb {
             if (okA && (!okB || eA <= eB)) {
                 // left range: < c first, ties last
                 std::partition(idx.begin() + lo, idx.begin() + k,
-                                      [&](std::uint32_t j) { return p.x[cd][j] != c; });
+                               [&](std::uint32_t j) { return p.x[cd][j] != c; });
                 k -= tl;
                 cut = c;
             } else if (okB) {
                 std::partition(idx.begin() + k, idx.begin() + hi,
-                                      [&](std::uint32_t j) { return p.x[cd][j] == c; });
+                               [&](std::uint32_t j) { return p.x[cd][j] == c; });
                 k += tr;
                 T m2 = p.x[cd][idx[k]];
                 for (std::size_t i = k; i < hi; ++i) m2 = std::min(m2, p.x[cd][idx[i]]);
@@ -285,7 +285,8 @@ Halo halo(const Points<T>& pts, const Decomposition& dc, double w) {
     double lo[3] = {0, 0, 0}, ext[3] = {0, 0, 0};
     for (int d = 0; d < dim; ++d) {
         double a = kInf, b = -kInf;
-        for (std::size_t i = 0; i < n; ++i) a = std::min<double>(a, pts.x[d][i]), b = std::max<double>(b, pts.x[d][i]);
+        for (std::size_t i = 0; i < n; ++i)
+            a = std::min<double>(a, pts.x[d][i]), b = std::max<double>(b, pts.x[d][i]);
         lo[d] = a, ext[d] = b - a;
     }
     double s = w * (1 + 1e-6);
@@ -492,7 +493,8 @@ Migration migration_plan(std::span<const std::int32_t> old_owner,
             throw std::invalid_argument("migration_plan: owner of point " + std::to_string(i) +
                                         " outside [0, " + std::to_string(parts) + ")");
         if (a != b)
-            mv.push_back({static_cast<std::uint64_t>(a) * parts + b, static_cast<std::uint32_t>(i)});
+            mv.push_back(
+                {static_cast<std::uint64_t>(a) * parts + b, static_cast<std::uint32_t>(i)});
     }
     std::sort(mv.begin(), mv.end());
     Migration m;
@@ -500,8 +502,8 @@ Migration migration_plan(std::span<const std::int32_t> old_owner,
     for (std::size_t a = 0; a < mv.size();) {
         std::size_t b = a;
         while (b < mv.size() && mv[b].first == mv[a].first) m.index.push_back(mv[b++].second);
-        m.messages.push_back({static_cast<int>(mv[a].first / parts),
-                              static_cast<int>(mv[a].first % parts), b - a});
+        m.messages.push_back(
+            {static_cast<int>(mv[a].first / parts), static_cast<int>(mv[a].first % parts), b - a});
         m.offset.push_back(m.index.size());
         a = b;
     }

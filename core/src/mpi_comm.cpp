@@ -90,8 +90,7 @@ bool Comm::any(bool v) const {
 }
 std::vector<double> Comm::allgather(double v) const {
     std::vector<double> r(size());
-    check(MPI_Allgather(&v, 1, MPI_DOUBLE, r.data(), 1, MPI_DOUBLE, impl_->comm),
-          "MPI_Allgather");
+    check(MPI_Allgather(&v, 1, MPI_DOUBLE, r.data(), 1, MPI_DOUBLE, impl_->comm), "MPI_Allgather");
     return r;
 }
 

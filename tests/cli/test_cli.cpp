@@ -684,7 +684,8 @@ TEST_CASE("a slope generated from its dimensions validates and holds area / dx^2
     CHECK(n == doctest::Approx(area / 0.01).epsilon(0.02));
 }
 
-TEST_CASE("decompose prints the halo and efficiency table of a generated slope, refuses bad input") {
+TEST_CASE(
+    "decompose prints the halo and efficiency table of a generated slope, refuses bad input") {
     const Result r = seisph_cli("decompose --particles 20000 --ranks 1 4 8 --threads 1");
     INFO(r.output);
     REQUIRE(r.code == 0);

@@ -133,7 +133,8 @@ void check_set(const mpi::Comm& comm, int dim) {
     for (std::size_t k = 0; k < plan.owned; ++k) {
         const std::uint32_t q = plan.global[k];
         mine.id.push_back(q);
-        for (int a = 0; a < dim; ++a) mine.column[a].push_back(g.x[a][q] + 0.5 * g.x[1][q] * (a == 0));
+        for (int a = 0; a < dim; ++a)
+            mine.column[a].push_back(g.x[a][q] + 0.5 * g.x[1][q] * (a == 0));
         mine.column[dim].push_back(value(7, q));
     }
     for (std::size_t q = 0; q < n; ++q) g.x[0][q] += 0.5 * g.x[1][q];
@@ -162,12 +163,14 @@ void check_set(const mpi::Comm& comm, int dim) {
     for (std::size_t k = 0; k < mine.size(); ++k) {
         idsum += mine.id[k];
         for (int a = 0; a < dim; ++a)
-            possum += static_cast<std::uint64_t>(std::llround(std::ldexp(mine.column[a][k] + 10, 40)));
+            possum +=
+                static_cast<std::uint64_t>(std::llround(std::ldexp(mine.column[a][k] + 10, 40)));
     }
     for (std::size_t q = 0; q < n; ++q)
         for (int a = 0; a < dim; ++a)
             want_pos += static_cast<std::uint64_t>(std::llround(std::ldexp(g.x[a][q] + 10, 40)));
-    expect(count == n, tag + "particle count " + std::to_string(count) + " of " + std::to_string(n));
+    expect(count == n,
+           tag + "particle count " + std::to_string(count) + " of " + std::to_string(n));
     expect(comm.sum(idsum) == n * (n - 1) / 2, tag + "the ids changed in migration");
     expect(comm.sum(possum) == want_pos, tag + "the positions changed in migration");
 

@@ -16,11 +16,12 @@ void run_ranks(int ranks, int threads) {
     const std::string mpiexec = SEISPH_MPIEXEC;
     if (mpiexec.empty() || !std::filesystem::exists(mpiexec))
         FAIL("mpirun not found (CMake's MPIEXEC_EXECUTABLE is '" << mpiexec
-                                                               << "'): install openmpi-bin");
-    const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
-                            "OMP_NUM_THREADS=" + std::to_string(threads) + " timeout 120 " +
-                            mpiexec + " --oversubscribe -np " + std::to_string(ranks) + " " +
-                            SEISPH_MPI_CHECK;
+                                                                 << "'): install openmpi-bin");
+    const std::string cmd =
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+        "OMP_NUM_THREADS=" +
+        std::to_string(threads) + " timeout 120 " + mpiexec + " --oversubscribe -np " +
+        std::to_string(ranks) + " " + SEISPH_MPI_CHECK;
     const auto r = seisph::test::shell(cmd);
     INFO(cmd);
     INFO(r.output);

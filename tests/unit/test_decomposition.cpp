@@ -134,7 +134,7 @@ TEST_CASE("rcb: a 2D lattice into 2, 3, 4 and 7 parts, counts equal within one l
         check_partition(cl, d, parts);
         const auto [mn, mx] = std::minmax_element(d.count.begin(), d.count.end());
         CHECK(*mx - *mn <= static_cast<std::uint64_t>(ny));  // one column of the lattice
-        CHECK(d.cuts_by_index == 0);                          // every cut between lattice lines
+        CHECK(d.cuts_by_index == 0);                         // every cut between lattice lines
         CHECK(d.imbalance() <= 1.0 + double(ny) / (double(nx * ny) / parts));
         // the cuts reproduce the assignment
         for (std::size_t i = 0; i < cl.n(); ++i) {
@@ -146,7 +146,8 @@ TEST_CASE("rcb: a 2D lattice into 2, 3, 4 and 7 parts, counts equal within one l
             for (int b = a + 1; b < parts; ++b) {
                 bool apart = false;
                 for (int k = 0; k < 2; ++k)
-                    apart = apart || d.box[a].hi[k] < d.box[b].lo[k] || d.box[b].hi[k] < d.box[a].lo[k];
+                    apart =
+                        apart || d.box[a].hi[k] < d.box[b].lo[k] || d.box[b].hi[k] < d.box[a].lo[k];
                 CHECK(apart);
             }
     }
@@ -343,8 +344,9 @@ TEST_CASE("migration_plan: the moves turn the old assignment into the new one") 
         const auto& msg = m.messages[k];
         CHECK(msg.from != msg.to);
         CHECK(msg.count == m.offset[k + 1] - m.offset[k]);
-        if (k) CHECK((m.messages[k - 1].from < msg.from ||
-                      (m.messages[k - 1].from == msg.from && m.messages[k - 1].to < msg.to)));
+        if (k)
+            CHECK((m.messages[k - 1].from < msg.from ||
+                   (m.messages[k - 1].from == msg.from && m.messages[k - 1].to < msg.to)));
         for (std::uint64_t e = m.offset[k]; e < m.offset[k + 1]; ++e) {
             const auto i = m.index[e];
             CHECK(now[i] == msg.from);

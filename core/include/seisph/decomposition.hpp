@@ -53,12 +53,12 @@ struct CutNode {
 struct Decomposition {
     int dim = 0;
     int parts = 0;
-    std::vector<std::int32_t> owner;    ///< per point: its part
-    std::vector<std::uint64_t> count;   ///< points per part
-    std::vector<double> weight;         ///< weight per part
-    std::vector<Box> box;               ///< tight bounding box of each part's points
-    std::vector<CutNode> tree;          ///< tree[0] is the root
-    int cuts_by_index = 0;              ///< inner nodes with by_index
+    std::vector<std::int32_t> owner;   ///< per point: its part
+    std::vector<std::uint64_t> count;  ///< points per part
+    std::vector<double> weight;        ///< weight per part
+    std::vector<Box> box;              ///< tight bounding box of each part's points
+    std::vector<CutNode> tree;         ///< tree[0] is the root
+    int cuts_by_index = 0;             ///< inner nodes with by_index
 
     /// max part weight / mean part weight (1 = perfect).
     double imbalance() const;
@@ -79,8 +79,8 @@ struct RcbOptions {
 /// Weighted RCB into `parts` parts: each cut lies across the longest extent of the points it
 /// divides, at the weighted median scaled to the parts on each side (a set going to 7 parts is
 /// cut 3 : 4), moved off a run of equal coordinates to the nearer side (a plane) within
-/// opt.plane_tolerance. Throws std::invalid_argument for parts < 1, more parts than points, dim outside
-/// 1..3, n >= 2^32, or a weight that is not positive and finite.
+/// opt.plane_tolerance. Throws std::invalid_argument for parts < 1, more parts than points, dim
+/// outside 1..3, n >= 2^32, or a weight that is not positive and finite.
 template <class T>
 Decomposition rcb(const Points<T>& pts, int parts, const RcbOptions& opt = {});
 
@@ -93,9 +93,10 @@ struct Halo {
         std::uint64_t count = 0;  ///< points in the message
     };
     double width = 0;
-    std::vector<std::uint64_t> offset;  ///< parts + 1: part p's ghosts are index[offset[p], offset[p+1])
-    std::vector<std::uint32_t> index;   ///< point indices, ascending within each part
-    std::vector<Message> messages;      ///< sorted by (from, to), count > 0
+    std::vector<std::uint64_t>
+        offset;  ///< parts + 1: part p's ghosts are index[offset[p], offset[p+1])
+    std::vector<std::uint32_t> index;  ///< point indices, ascending within each part
+    std::vector<Message> messages;     ///< sorted by (from, to), count > 0
 
     std::size_t ghosts(int part) const { return offset[part + 1] - offset[part]; }
     std::span<const std::uint32_t> ghosts_of(int part) const {
@@ -130,7 +131,8 @@ RankPlan rank_plan(const Halo& h, std::span<const std::int32_t> owner, int rank)
 struct Migration {
     std::vector<Halo::Message> messages;  ///< sorted by (from, to)
     std::vector<std::uint64_t> offset;    ///< messages.size() + 1
-    std::vector<std::uint32_t> index;     ///< points of message k: index[offset[k], offset[k+1]), ascending
+    std::vector<std::uint32_t>
+        index;  ///< points of message k: index[offset[k], offset[k+1]), ascending
     std::uint64_t moved() const { return index.size(); }
 };
 

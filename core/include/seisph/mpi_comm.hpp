@@ -41,7 +41,7 @@ class Comm {
     double max(double v) const;
     double sum(double v) const;  ///< energies (rank order of MPI's tree: equal to rounding)
     std::uint64_t sum(std::uint64_t v) const;
-    bool any(bool v) const;  ///< health flags
+    bool any(bool v) const;                         ///< health flags
     std::vector<double> allgather(double v) const;  ///< e.g. each rank's weight, for rebalancing
 
     /// Ghost exchange: for each column (size >= plan.size()), the values of plan.send's
