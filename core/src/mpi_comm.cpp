@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -129,6 +130,185 @@ void Comm::exchange(const decomp::RankPlan& plan, std::span<double* const> colum
             for (std::size_t i = 0; i < peer.local.size(); ++i)
                 columns[c][peer.local[i]] = rbuf[k][c * peer.local.size() + i];
     }
+}
+
+namespace {
+
+// Cells of size >= w over a point set (at most about n cells), the points sorted by cell.
+struct Grid {
+    int dim = 0;
+    double lo[3] = {0, 0, 0}, s = 1;
+    std::int64_t dims[3] = {1, 1, 1};
+    std::vector<std::uint32_t> start, order;
+
+    Grid(int dim_, const double* const* x, std::size_t n, double w) : dim(dim_) {
+        double hi[3] = {0, 0, 0};
+        for (int d = 0; d < dim; ++d) {
+            lo[d] = n ? x[d][0] : 0, hi[d] = lo[d];
+            for (std::size_t i = 0; i < n; ++i)
+                lo[d] = std::min(lo[d], x[d][i]), hi[d] = std::max(hi[d], x[d][i]);
+        }
+        s = w * (1 + 1e-6);
+        for (;;) {
+            std::uint64_t cells = 1;
+            for (int d = 0; d < dim; ++d) {
+                dims[d] = static_cast<std::int64_t>(std::floor((hi[d] - lo[d]) / s)) + 1;
+                cells *= static_cast<std::uint64_t>(dims[d]);
+            }
+            if (cells <= n + 64) break;
+            s *= 1.5;
+        }
+        std::uint64_t cells = 1;
+        for (int d = 0; d < dim; ++d) cells *= static_cast<std::uint64_t>(dims[d]);
+        start.assign(cells + 1, 0);
+        std::vector<std::uint32_t> cell(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            std::int64_t c[3];
+            for (int d = 0; d < dim; ++d) c[d] = coord(x[d][i], d);
+            cell[i] = static_cast<std::uint32_t>(key(c));
+            ++start[cell[i] + 1];
+        }
+        for (std::uint64_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+        order.resize(n);
+        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < n; ++i) order[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+    }
+    std::int64_t coord(double v, int d) const {
+        const double f = std::floor((v - lo[d]) / s);
+        return std::clamp<std::int64_t>(f < -1 ? -1 : static_cast<std::int64_t>(f), -1, dims[d]);
+    }
+    std::uint64_t key(const std::int64_t* c) const {
+        std::uint64_t k = 0;
+        for (int d = dim - 1; d >= 0; --d) k = k * dims[d] + static_cast<std::uint64_t>(c[d]);
+        return k;
+    }
+    /// Some point strictly within w of p (x: the grid's points)?
+    bool near(const double* p, const double* const* x, double w2) const {
+        std::int64_t c[3];
+        for (int d = 0; d < dim; ++d) c[d] = coord(p[d], d);
+        const int n3 = dim == 1 ? 3 : dim == 2 ? 9 : 27;
+        for (int t = 0; t < n3; ++t) {
+            std::int64_t nc[3];
+            int tt = t;
+            bool ok = true;
+            for (int d = 0; d < dim; ++d) {
+                nc[d] = c[d] + tt % 3 - 1, tt /= 3;
+                ok = ok && nc[d] >= 0 && nc[d] < dims[d];
+            }
+            if (!ok) continue;
+            const std::uint64_t k = key(nc);
+            for (std::uint32_t e = start[k]; e < start[k + 1]; ++e) {
+                const std::uint32_t i = order[e];
+                double r2 = 0;
+                for (int d = 0; d < dim; ++d) {
+                    const double dx = p[d] - x[d][i];
+                    r2 += dx * dx;
+                }
+                if (r2 < w2) return true;
+            }
+        }
+        return false;
+    }
+};
+
+}  // namespace
+
+decomp::RankPlan Comm::halo_plan(int dim, std::span<const double* const> x, std::size_t n,
+                                 std::span<const std::uint32_t> id, double w) const {
+    if (dim < 1 || dim > 3 || static_cast<int>(x.size()) < dim || id.size() != n)
+        throw std::invalid_argument("halo_plan: dim, columns and ids do not fit");
+    if (!(w > 0) || !std::isfinite(w))
+        throw std::invalid_argument("halo_plan: width must be positive and finite");
+    const int P = size(), me = rank();
+    // every rank's bounding box (empty: +inf / -inf)
+    std::vector<double> box(6 * P);
+    double mine[6];
+    for (int d = 0; d < 3; ++d) {
+        mine[d] = INFINITY, mine[3 + d] = -INFINITY;
+        if (d >= dim) mine[d] = mine[3 + d] = 0;
+        for (std::size_t i = 0; d < dim && i < n; ++i)
+            mine[d] = std::min(mine[d], x[d][i]), mine[3 + d] = std::max(mine[3 + d], x[d][i]);
+    }
+    check(MPI_Allgather(mine, 6, MPI_DOUBLE, box.data(), 6, MPI_DOUBLE, impl_->comm),
+          "MPI_Allgather(box)");
+    // candidates for each rank: my points within w of its box (a superset of its ghosts here)
+    std::vector<std::vector<std::uint32_t>> cand(P);
+    for (int r = 0; r < P; ++r) {
+        if (r == me || !(box[6 * r] <= box[6 * r + 3])) continue;
+        for (std::size_t i = 0; i < n; ++i) {
+            double d2 = 0;
+            for (int d = 0; d < dim; ++d) {
+                const double v = x[d][i];
+                const double e = v < box[6 * r + d]       ? box[6 * r + d] - v
+                                 : v > box[6 * r + 3 + d] ? v - box[6 * r + 3 + d]
+                                                          : 0.0;
+                d2 += e * e;
+            }
+            if (d2 <= w * w) cand[r].push_back(static_cast<std::uint32_t>(i));
+        }
+    }
+    std::vector<int> sc(P), rc(P), sd(P, 0), rd(P, 0);
+    for (int r = 0; r < P; ++r) sc[r] = static_cast<int>(cand[r].size());
+    check(MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, impl_->comm), "MPI_Alltoall");
+    for (int r = 1; r < P; ++r) sd[r] = sd[r - 1] + sc[r - 1], rd[r] = rd[r - 1] + rc[r - 1];
+    const int ns = sd[P - 1] + sc[P - 1], nr = rd[P - 1] + rc[P - 1];
+    // send id and coordinates, (dim + 1) doubles a candidate (ids < 2^32 are exact)
+    const int m = dim + 1;
+    std::vector<double> sbuf(static_cast<std::size_t>(ns) * m),
+        rbuf(static_cast<std::size_t>(nr) * m);
+    for (int r = 0, k = 0; r < P; ++r)
+        for (const std::uint32_t i : cand[r]) {
+            sbuf[k * m] = id[i];
+            for (int d = 0; d < dim; ++d) sbuf[k * m + 1 + d] = x[d][i];
+            ++k;
+        }
+    std::vector<int> scm(P), sdm(P), rcm(P), rdm(P);
+    for (int r = 0; r < P; ++r)
+        scm[r] = sc[r] * m, sdm[r] = sd[r] * m, rcm[r] = rc[r] * m, rdm[r] = rd[r] * m;
+    check(MPI_Alltoallv(sbuf.data(), scm.data(), sdm.data(), MPI_DOUBLE, rbuf.data(), rcm.data(),
+                        rdm.data(), MPI_DOUBLE, impl_->comm),
+          "MPI_Alltoallv(candidates)");
+    // keep those within w of one of mine, ascending id per sender; answer with their positions
+    // in the sender's candidate list
+    const Grid grid(dim, x.data(), n, w);
+    decomp::RankPlan plan;
+    plan.rank = me;
+    plan.owned = n;
+    plan.global.assign(id.begin(), id.end());
+    std::vector<std::vector<int>> keep(P);
+    for (int s = 0; s < P; ++s) {
+        std::vector<std::pair<std::uint32_t, int>> kept;  // (id, position in the list)
+        for (int k = 0; k < rc[s]; ++k) {
+            const double* c = &rbuf[static_cast<std::size_t>(rd[s] + k) * m];
+            if (grid.near(c + 1, x.data(), w * w))
+                kept.push_back({static_cast<std::uint32_t>(c[0]), k});
+        }
+        std::sort(kept.begin(), kept.end());
+        if (kept.empty()) continue;
+        decomp::RankPlan::Peer peer{s, {}};
+        for (const auto& [gid, k] : kept) {
+            peer.local.push_back(static_cast<std::uint32_t>(plan.global.size()));
+            plan.global.push_back(gid);
+            keep[s].push_back(k);
+        }
+        plan.recv.push_back(std::move(peer));
+    }
+    std::vector<int> kc(P), kr(P), kd(P, 0), krd(P, 0);
+    for (int r = 0; r < P; ++r) kc[r] = static_cast<int>(keep[r].size());
+    check(MPI_Alltoall(kc.data(), 1, MPI_INT, kr.data(), 1, MPI_INT, impl_->comm), "MPI_Alltoall");
+    for (int r = 1; r < P; ++r) kd[r] = kd[r - 1] + kc[r - 1], krd[r] = krd[r - 1] + kr[r - 1];
+    std::vector<int> kbuf, kin(static_cast<std::size_t>(krd[P - 1] + kr[P - 1]));
+    for (const auto& k : keep) kbuf.insert(kbuf.end(), k.begin(), k.end());
+    check(MPI_Alltoallv(kbuf.data(), kc.data(), kd.data(), MPI_INT, kin.data(), kr.data(),
+                        krd.data(), MPI_INT, impl_->comm),
+          "MPI_Alltoallv(kept)");
+    for (int r = 0; r < P; ++r) {
+        if (kr[r] == 0) continue;
+        decomp::RankPlan::Peer peer{r, {}};
+        for (int k = 0; k < kr[r]; ++k) peer.local.push_back(cand[r][kin[krd[r] + k]]);
+        plan.send.push_back(std::move(peer));
+    }
+    return plan;
 }
 
 std::size_t Comm::migrate(Particles& p, std::span<const std::int32_t> dest) const {

@@ -3,7 +3,8 @@
 // jittered lattice), decomposes it with decomp::rcb into one part per rank, keeps its own part
 // and checks
 //  - ghost exchange: after Comm::exchange every ghost slot holds its owner's values, and the
-//    ghost set is decomp::halo's;
+//    ghost set is decomp::halo's; Comm::halo_plan (the distributed ghost search, from each
+//    rank's own particles only) gives rank_plan's plan of the replicated decomp::halo;
 //  - migration: after moving the points and decomposing again, Comm::migrate leaves each rank
 //    exactly the particles the new decomposition gives it, with their values, and the set as
 //    a whole (ids, positions) unchanged;
@@ -92,6 +93,24 @@ void check_set(const mpi::Comm& comm, int dim) {
     }
     std::vector<double*> ptr;
     for (auto& c : col) ptr.push_back(c.data());
+
+    // ---- the distributed ghost search gives the replicated one's plan
+    {
+        const std::vector<const double*> xs(ptr.begin(), ptr.begin() + dim);
+        const std::vector<std::uint32_t> ids(plan.global.begin(), plan.global.begin() + plan.owned);
+        const decomp::RankPlan dp = comm.halo_plan(dim, xs, plan.owned, ids, w);
+        auto same = [](const std::vector<decomp::RankPlan::Peer>& a,
+                       const std::vector<decomp::RankPlan::Peer>& b) {
+            if (a.size() != b.size()) return false;
+            for (std::size_t k = 0; k < a.size(); ++k)
+                if (a[k].rank != b[k].rank || a[k].local != b[k].local) return false;
+            return true;
+        };
+        expect(dp.owned == plan.owned && dp.global == plan.global,
+               tag + "halo_plan: the ghost slots differ from rank_plan's");
+        expect(same(dp.recv, plan.recv), tag + "halo_plan: the receive lists differ");
+        expect(same(dp.send, plan.send), tag + "halo_plan: the send lists differ");
+    }
     comm.exchange(plan, ptr);
     std::size_t bad = 0;
     for (std::size_t k = plan.owned; k < plan.size(); ++k) {

@@ -54,6 +54,16 @@ class Comm {
     /// does not depend on where a particle came from). Returns how many left this rank.
     std::size_t migrate(struct Particles& p, std::span<const std::int32_t> dest) const;
 
+    /// The ghost plan built across the ranks, without the global point set: each rank gives
+    /// its owned particles (dim columns x[d][0..n), their ids), sends to every rank whose
+    /// bounding box lies within w the particles that are within w of that box, and the receiver
+    /// keeps those strictly within w of one of its own (a cell search, as decomp::halo) and
+    /// tells the sender which. The result has decomp::rank_plan's layout: owned in the given
+    /// order, ghost slots grouped by owner rank (ascending), ascending id within a group;
+    /// `global` holds the ids. On the same partition it equals rank_plan of decomp::halo.
+    decomp::RankPlan halo_plan(int dim, std::span<const double* const> x, std::size_t n,
+                               std::span<const std::uint32_t> id, double w) const;
+
     struct Impl;
 
   private:
