@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -39,11 +40,11 @@ struct Comm::Impl {
     MPI_Comm comm = MPI_COMM_NULL;
 };
 
-Comm::Comm() : impl_(std::make_unique<Impl>()) {
+Comm::Comm(bool self_only) : impl_(std::make_unique<Impl>()) {
     int init = 0;
     MPI_Initialized(&init);
     if (!init) throw std::logic_error("seisph::mpi::Comm: MPI is not initialised");
-    check(MPI_Comm_dup(MPI_COMM_WORLD, &impl_->comm), "MPI_Comm_dup");
+    check(MPI_Comm_dup(self_only ? MPI_COMM_SELF : MPI_COMM_WORLD, &impl_->comm), "MPI_Comm_dup");
     MPI_Comm_set_errhandler(impl_->comm, MPI_ERRORS_RETURN);
 }
 
@@ -309,6 +310,171 @@ decomp::RankPlan Comm::halo_plan(int dim, std::span<const double* const> x, std:
         plan.send.push_back(std::move(peer));
     }
     return plan;
+}
+
+namespace {
+// Doubles in order as unsigned integers (for a bisection on the bits).
+std::uint64_t order_key(double v) {
+    std::uint64_t u;
+    std::memcpy(&u, &v, 8);
+    return (u >> 63) ? ~u : u | (1ULL << 63);
+}
+double from_key(std::uint64_t k) {
+    const std::uint64_t u = (k >> 63) ? k & ~(1ULL << 63) : ~k;
+    double v;
+    std::memcpy(&v, &u, 8);
+    return v;
+}
+}  // namespace
+
+decomp::Decomposition Comm::rcb(int dim, std::span<const double* const> x, std::size_t n,
+                                const double* weight, int parts) const {
+    if (dim < 1 || dim > 3 || static_cast<int>(x.size()) < dim)
+        throw std::invalid_argument("rcb: dim and columns do not fit");
+    if (parts < 1) throw std::invalid_argument("rcb: parts must be at least 1");
+    auto w = [&](std::size_t i) { return weight ? weight[i] : 1.0; };
+    decomp::Decomposition out;
+    out.dim = dim;
+    out.parts = parts;
+    out.tree.resize(2 * static_cast<std::size_t>(parts) - 1);
+    out.tree[0].first = 0, out.tree[0].parts = parts;
+    std::vector<int> node(n, 0);  // the tree node each of my points is in
+    std::vector<int> level = {0};
+    while (!level.empty()) {
+        std::vector<int> inner;
+        for (const int k : level)
+            if (out.tree[k].parts > 1) inner.push_back(k);
+        if (inner.empty()) break;
+        const std::size_t m = inner.size();
+        std::vector<int> slot(out.tree.size(), -1);
+        for (std::size_t a = 0; a < m; ++a) slot[inner[a]] = static_cast<int>(a);
+        // global extent and weight of each inner node
+        std::vector<double> lo(3 * m, INFINITY), hi(3 * m, -INFINITY), wt(m, 0.0);
+        for (std::size_t i = 0; i < n; ++i) {
+            const int a = slot[node[i]];
+            if (a < 0) continue;
+            for (int d = 0; d < dim; ++d)
+                lo[3 * a + d] = std::min(lo[3 * a + d], x[d][i]),
+                           hi[3 * a + d] = std::max(hi[3 * a + d], x[d][i]);
+            wt[a] += w(i);
+        }
+        check(MPI_Allreduce(MPI_IN_PLACE, lo.data(), static_cast<int>(lo.size()), MPI_DOUBLE,
+                            MPI_MIN, impl_->comm),
+              "MPI_Allreduce(lo)");
+        check(MPI_Allreduce(MPI_IN_PLACE, hi.data(), static_cast<int>(hi.size()), MPI_DOUBLE,
+                            MPI_MAX, impl_->comm),
+              "MPI_Allreduce(hi)");
+        check(MPI_Allreduce(MPI_IN_PLACE, wt.data(), static_cast<int>(m), MPI_DOUBLE, MPI_SUM,
+                            impl_->comm),
+              "MPI_Allreduce(weight)");
+        std::vector<int> cd(m, 0);
+        std::vector<double> target(m);
+        std::vector<std::uint64_t> klo(m), khi(m);
+        for (std::size_t a = 0; a < m; ++a) {
+            for (int d = 1; d < dim; ++d)
+                if (hi[3 * a + d] - lo[3 * a + d] > hi[3 * a + cd[a]] - lo[3 * a + cd[a]])
+                    cd[a] = d;
+            const auto& nd = out.tree[inner[a]];
+            target[a] = wt[a] * (nd.parts / 2) / nd.parts;
+            // the smallest data value c with W(x <= c) >= target lies in [lo, hi]
+            klo[a] = order_key(lo[3 * a + cd[a]]), khi[a] = order_key(hi[3 * a + cd[a]]);
+        }
+        // bisection: find the smallest key k with W(x <= from_key(k)) >= target
+        std::vector<double> below(m);
+        for (int it = 0; it < 66; ++it) {
+            bool open = false;
+            std::vector<std::uint64_t> mid(m);
+            for (std::size_t a = 0; a < m; ++a) {
+                mid[a] = klo[a] + (khi[a] - klo[a]) / 2;
+                open = open || klo[a] < khi[a];
+            }
+            if (!open) break;
+            std::fill(below.begin(), below.end(), 0.0);
+            for (std::size_t i = 0; i < n; ++i) {
+                const int a = slot[node[i]];
+                if (a >= 0 && order_key(x[cd[a]][i]) <= mid[a]) below[a] += w(i);
+            }
+            check(MPI_Allreduce(MPI_IN_PLACE, below.data(), static_cast<int>(m), MPI_DOUBLE,
+                                MPI_SUM, impl_->comm),
+                  "MPI_Allreduce(below)");
+            for (std::size_t a = 0; a < m; ++a) {
+                if (klo[a] >= khi[a]) continue;
+                if (below[a] >= target[a])
+                    khi[a] = mid[a];
+                else
+                    klo[a] = mid[a] + 1;
+            }
+        }
+        // c = from_key(klo): the crossing value. Plane below c (x < c left) or above it
+        // (x <= c left), whichever divides nearer the target; the weights of both by one more
+        // allreduce.
+        std::vector<double> wb(2 * m, 0.0);  // W(x < c), W(x <= c)
+        std::vector<double> c(m);
+        for (std::size_t a = 0; a < m; ++a) c[a] = from_key(klo[a]);
+        for (std::size_t i = 0; i < n; ++i) {
+            const int a = slot[node[i]];
+            if (a < 0) continue;
+            const double v = x[cd[a]][i];
+            if (v < c[a]) wb[2 * a] += w(i);
+            if (v <= c[a]) wb[2 * a + 1] += w(i);
+        }
+        check(MPI_Allreduce(MPI_IN_PLACE, wb.data(), static_cast<int>(2 * m), MPI_DOUBLE, MPI_SUM,
+                            impl_->comm),
+              "MPI_Allreduce(split)");
+        std::vector<int> next;
+        for (std::size_t a = 0; a < m; ++a) {
+            auto& nd = out.tree[inner[a]];
+            const int nl = nd.parts / 2;
+            const bool below_c =
+                wb[2 * a] > 0 &&
+                (target[a] - wb[2 * a] <= wb[2 * a + 1] - target[a] || wb[2 * a + 1] >= wt[a]);
+            nd.dim = cd[a];
+            // x <= c left: the plane is the next double above c
+            nd.cut = below_c ? c[a] : std::nextafter(c[a], INFINITY);
+            nd.by_index = false;
+            nd.left_parts = nl;
+            nd.left = inner[a] + 1, nd.right = inner[a] + 2 * nl;
+            out.tree[nd.left].first = nd.first, out.tree[nd.left].parts = nl;
+            out.tree[nd.right].first = nd.first + nl, out.tree[nd.right].parts = nd.parts - nl;
+            next.push_back(nd.left), next.push_back(nd.right);
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            const int a = slot[node[i]];
+            if (a < 0) continue;
+            const auto& nd = out.tree[inner[a]];
+            node[i] = x[nd.dim][i] < nd.cut ? nd.left : nd.right;
+        }
+        level = std::move(next);
+    }
+    out.owner.resize(n);
+    out.count.assign(parts, 0);
+    out.weight.assign(parts, 0.0);
+    out.box.resize(parts);
+    std::vector<double> cnt(parts, 0.0);
+    for (auto& b : out.box) b.lo.fill(INFINITY), b.hi.fill(-INFINITY);
+    for (std::size_t i = 0; i < n; ++i) {
+        const int p = out.tree[node[i]].first;
+        out.owner[i] = p;
+        cnt[p] += 1, out.weight[p] += w(i);
+        for (int d = 0; d < dim; ++d)
+            out.box[p].lo[d] = std::min(out.box[p].lo[d], x[d][i]),
+            out.box[p].hi[d] = std::max(out.box[p].hi[d], x[d][i]);
+    }
+    check(MPI_Allreduce(MPI_IN_PLACE, cnt.data(), parts, MPI_DOUBLE, MPI_SUM, impl_->comm),
+          "MPI_Allreduce(count)");
+    check(MPI_Allreduce(MPI_IN_PLACE, out.weight.data(), parts, MPI_DOUBLE, MPI_SUM, impl_->comm),
+          "MPI_Allreduce(weight)");
+    for (int p = 0; p < parts; ++p) {
+        out.count[p] = static_cast<std::uint64_t>(cnt[p]);
+        check(
+            MPI_Allreduce(MPI_IN_PLACE, out.box[p].lo.data(), 3, MPI_DOUBLE, MPI_MIN, impl_->comm),
+            "MPI_Allreduce(box)");
+        check(
+            MPI_Allreduce(MPI_IN_PLACE, out.box[p].hi.data(), 3, MPI_DOUBLE, MPI_MAX, impl_->comm),
+            "MPI_Allreduce(box)");
+        for (int d = dim; d < 3; ++d) out.box[p].lo[d] = out.box[p].hi[d] = 0;
+    }
+    return out;
 }
 
 std::size_t Comm::migrate(Particles& p, std::span<const std::int32_t> dest) const {

@@ -5,6 +5,8 @@
 //  - ghost exchange: after Comm::exchange every ghost slot holds its owner's values, and the
 //    ghost set is decomp::halo's; Comm::halo_plan (the distributed ghost search, from each
 //    rank's own particles only) gives rank_plan's plan of the replicated decomp::halo;
+//  - Comm::rcb (the bisection across ranks) gives the tree of the same bisection on one rank
+//    (MPI_COMM_SELF) with all the points, and balanced parts;
 //  - migration: after moving the points and decomposing again, Comm::migrate leaves each rank
 //    exactly the particles the new decomposition gives it, with their values, and the set as
 //    a whole (ids, positions) unchanged;
@@ -93,6 +95,36 @@ void check_set(const mpi::Comm& comm, int dim) {
     }
     std::vector<double*> ptr;
     for (auto& c : col) ptr.push_back(c.data());
+
+    // ---- RCB across the ranks equals the same bisection on one rank with all the points
+    {
+        const std::vector<const double*> xs(ptr.begin(), ptr.begin() + dim);
+        const decomp::Decomposition dd = comm.rcb(dim, xs, plan.owned, nullptr, P);
+        const mpi::Comm self(true);
+        std::vector<const double*> gx;
+        for (int a = 0; a < dim; ++a) gx.push_back(g.x[a].data());
+        const decomp::Decomposition ref = self.rcb(dim, gx, n, nullptr, P);
+        bool tree = dd.tree.size() == ref.tree.size();
+        for (std::size_t k = 0; tree && k < ref.tree.size(); ++k) {
+            const auto &a = dd.tree[k], &b = ref.tree[k];
+            tree = a.first == b.first && a.parts == b.parts && a.dim == b.dim && a.cut == b.cut &&
+                   a.left_parts == b.left_parts && a.left == b.left && a.right == b.right;
+        }
+        expect(tree, tag + "Comm::rcb: the cut tree differs from the one-rank reference");
+        expect(dd.count == ref.count && dd.weight == ref.weight,
+               tag + "Comm::rcb: the part counts differ from the one-rank reference");
+        std::size_t wrong = 0;
+        for (std::size_t k = 0; k < plan.owned; ++k) {
+            const std::uint32_t q = plan.global[k];
+            double xq[3] = {0, 0, 0};
+            for (int a = 0; a < dim; ++a) xq[a] = g.x[a][q];
+            wrong += dd.owner[k] != ref.owner[q] || ref.owner_of(xq) != ref.owner[q];
+        }
+        expect(wrong == 0, tag + "Comm::rcb: " + std::to_string(wrong) + " owners differ");
+        // jittered lattice, no ties: each cut within one point of its proportion
+        expect(ref.imbalance() <= 1.0 + 2.0 * std::log2(2.0 * P) / (double(n) / P),
+               tag + "Comm::rcb: imbalance " + std::to_string(ref.imbalance()));
+    }
 
     // ---- the distributed ghost search gives the replicated one's plan
     {

@@ -26,10 +26,11 @@ class Environment {
     Environment& operator=(const Environment&) = delete;
 };
 
-/// A duplicate of MPI_COMM_WORLD (MPI must be initialised).
+/// A duplicate of MPI_COMM_WORLD, or of MPI_COMM_SELF (a one-rank serial reference) with
+/// self_only (MPI must be initialised).
 class Comm {
   public:
-    Comm();
+    explicit Comm(bool self_only = false);
     ~Comm();
     Comm(const Comm&) = delete;
     Comm& operator=(const Comm&) = delete;
@@ -63,6 +64,17 @@ class Comm {
     /// `global` holds the ids. On the same partition it equals rank_plan of decomp::halo.
     decomp::RankPlan halo_plan(int dim, std::span<const double* const> x, std::size_t n,
                                std::span<const std::uint32_t> id, double w) const;
+
+    /// RCB across the ranks without gathering the points: each rank gives its own (dim
+    /// columns, optional weights); the cut tree is built level by level, each cut across the
+    /// longest global extent of its node's points, at the data value whose plane (x < cut
+    /// left) divides the node's weight nearest to the parts' proportion, found by a bisection
+    /// on the bits of the coordinate with one vector allreduce a step. Ties are not split (a
+    /// plane always): a degenerate set can leave a part empty. The result (tree, count and
+    /// weight per part, owner of this rank's points) depends on the global set only, not on
+    /// how it is spread over ranks (exactly so with integer weights).
+    decomp::Decomposition rcb(int dim, std::span<const double* const> x, std::size_t n,
+                              const double* weight, int parts) const;
 
     struct Impl;
 
