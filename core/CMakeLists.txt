@@ -4,6 +4,7 @@ set(SEISPH_CORE_SOURCES
   src/config.cpp
   src/config_reader.cpp
   src/convergence.cpp
+  src/decomposition.cpp
   src/engine.cpp
   src/engine_plan.cpp
   src/engine_setup.cpp
@@ -38,6 +39,13 @@ target_link_libraries(seisph-core
   PUBLIC OpenMP::OpenMP_CXX
   PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json Eigen3::Eigen ${CMAKE_DL_LIBS})
 set_target_properties(seisph-core PROPERTIES OUTPUT_NAME seisph-core)
+
+# The MPI layer (SEISPH_MPI): ghost exchange, migration, global reductions. Not yet used by the
+# engine or the CLI, so not installed.
+if(SEISPH_WITH_MPI)
+  add_library(seisph-mpi SHARED src/mpi_comm.cpp)
+  target_link_libraries(seisph-mpi PUBLIC seisph-core MPI::MPI_CXX)
+endif()
 
 # One file per command (cli/cmd_<name>.cpp registers itself); new commands need no edit here.
 file(GLOB SEISPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)

@@ -69,7 +69,8 @@ seisph_add_test(unit_tests LABEL fast SOURCES
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_tensor.cpp unit/test_params.cpp
   unit/test_geometry.cpp unit/test_json.cpp unit/test_plot.cpp
   unit/test_limit_equilibrium.cpp unit/test_newmark.cpp unit/test_intensity.cpp unit/test_suite_stats.cpp
-  unit/test_convergence.cpp unit/test_sph_terms.cpp unit/test_config.cpp unit/test_motion.cpp unit/test_checkpoint.cpp unit/test_output.cpp unit/test_engine.cpp unit/test_post.cpp LIBS PNG::PNG)
+  unit/test_convergence.cpp unit/test_sph_terms.cpp unit/test_config.cpp unit/test_motion.cpp unit/test_checkpoint.cpp unit/test_output.cpp unit/test_engine.cpp unit/test_post.cpp
+  unit/test_decomposition.cpp LIBS PNG::PNG)
 seisph_add_test(plugin_tests LABEL fast SOURCES
   plugins/test_loader.cpp plugins/test_engine_phases.cpp
   ${PROJECT_SOURCE_DIR}/plugins/constitutive/linear_elastic/test_linear_elastic.cpp
@@ -95,6 +96,17 @@ seisph_add_test(robustness_tests LABEL fast SOURCES cli/test_checkpoint.cpp cli/
 # PACKAGES); the test fails, saying why, where they cannot start. 50-80 s on 2 cores.
 seisph_add_test(slurm_tests LABEL slow SOURCES cli/test_slurm.cpp)
 
+# The MPI layer under a real mpirun on 1, 2 and 4 ranks (issue 21 s. 1): mpi_check is the MPI
+# program, mpi_tests the doctest cases that start it (Open MPI's mpirun, --oversubscribe).
+if(SEISPH_WITH_MPI)
+  add_executable(mpi_check mpi/mpi_check.cpp)
+  target_link_libraries(mpi_check PRIVATE seisph-mpi)
+  seisph_add_test(mpi_tests LABEL fast SOURCES mpi/test_mpi.cpp)
+  target_compile_definitions(mpi_tests PRIVATE SEISPH_MPI_CHECK="$<TARGET_FILE:mpi_check>"
+    SEISPH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_tests mpi_check)
+endif()
+
 # The out-of-tree plugin SDK (install, find_package(seisph), seisph_add_plugin, --plugin-path).
 add_test(NAME "sdk: an out-of-tree plugin builds against the installed SDK and runs"
   COMMAND ${PROJECT_SOURCE_DIR}/tests/sdk/test_sdk.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
@@ -105,6 +117,7 @@ add_test(NAME "test names: every doctest case runs under ctest (no ';' in a name
   COMMAND ${PROJECT_SOURCE_DIR}/tests/check_test_names.sh
     $<TARGET_FILE:unit_tests> $<TARGET_FILE:plugin_tests> $<TARGET_FILE:verification_tests>
     $<TARGET_FILE:cli_tests> $<TARGET_FILE:sweep_tests> $<TARGET_FILE:robustness_tests>
-    $<TARGET_FILE:slurm_tests> $<$<BOOL:${SEISPH_BUILD_3D}>:$<TARGET_FILE:verification3d_tests>>)
+    $<TARGET_FILE:slurm_tests> $<$<BOOL:${SEISPH_BUILD_3D}>:$<TARGET_FILE:verification3d_tests>>
+    $<$<BOOL:${SEISPH_WITH_MPI}>:$<TARGET_FILE:mpi_tests>>)
 set_tests_properties("test names: every doctest case runs under ctest (no ';' in a name)"
   PROPERTIES LABELS fast)
