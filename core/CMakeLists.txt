@@ -24,6 +24,13 @@ set(SEISPH_CORE_SOURCES
   src/particles.cpp
   src/plot.cpp
   src/post.cpp
+  src/post/common.cpp
+  src/post/input_motion.cpp
+  src/post/limit_equilibrium.cpp
+  src/post/metrics.cpp
+  src/post/monitor_motion.cpp
+  src/post/slip_surface.cpp
+  src/post/toe_runout.cpp
   src/registry.cpp
   src/suite_stats.cpp
   src/sweep.cpp

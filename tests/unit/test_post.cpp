@@ -17,6 +17,7 @@
 #include "seisph/errors.hpp"
 #include "seisph/post.hpp"
 #include "seisph/verify.hpp"
+#include "../../core/src/post/metric.hpp"
 
 namespace fs = std::filesystem;
 using namespace seisph;
@@ -431,4 +432,42 @@ TEST_CASE(
         2 * M_PI /
         (1.875104068711961 * 1.875104068711961 * std::sqrt(Ep * 4e-8 / (12 * rho * L * L * L * L)));
     CHECK(slender == doctest::Approx(slender_eb).epsilon(1e-5));
+}
+
+TEST_CASE("post metrics: one registration list, each metric declared, run in its order") {
+    const auto& list = post::metrics();
+    std::vector<std::string> names;
+    for (const post::Metric& m : list) {
+        CAPTURE(m.name);
+        CHECK(std::string(m.writes).size() > 0);
+        CHECK(std::string(m.needs).size() > 0);
+        CHECK(static_cast<bool>(m.compute));
+        names.push_back(m.name);
+    }
+    CHECK(names == std::vector<std::string>{"input_motion", "monitor_motion", "slip_surface",
+                                            "toe_runout", "limit_equilibrium"});
+    // post_process runs them after run_metrics' deposit figures: a block of soil (no slope, no
+    // motion) gets the slip surface, then the limit equilibrium's "not applicable"
+    Case c;
+    c.dx = 0.1;
+    PostParticles p;
+    for (int i = 0; i < 10; ++i)
+        for (int j = 0; j < 5; ++j) add_resting_soil(p, (i + 0.5) * 0.1, (j + 0.5) * 0.1);
+    SlopeLimitEquilibrium le;
+    le.reason = "no slope in this test";
+    const PostResult r = post_process(c, p, {}, MonitorSeries{}, le);
+    const Json::Object* members = r.metrics.members();
+    REQUIRE(members);
+    std::vector<std::string> keys;
+    for (const auto& [k, v] : *members) keys.push_back(k);
+    auto at = [&](const std::string& k) {
+        return std::find(keys.begin(), keys.end(), k) - keys.begin();
+    };
+    REQUIRE(at("max_displacement_m") < static_cast<long>(keys.size()));
+    REQUIRE(at("slip_surface") < static_cast<long>(keys.size()));
+    REQUIRE(at("limit_equilibrium") < static_cast<long>(keys.size()));
+    CHECK(at("max_displacement_m") < at("slip_surface"));
+    CHECK(at("slip_surface") < at("limit_equilibrium"));
+    CHECK(at("input_motion") == static_cast<long>(keys.size()));  // not shaken: no input
+    CHECK(*r.metrics.at("limit_equilibrium.reason")->string() == "no slope in this test");
 }
