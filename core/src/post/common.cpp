@@ -1,6 +1,8 @@
 // Helpers shared by the post metrics (metric.hpp).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "metric.hpp"
@@ -8,6 +10,18 @@
 #include "seisph/intensity.hpp"
 
 namespace seisph::post {
+
+std::string fmt(double v, const char* f) {
+    if (!std::isfinite(v)) return "n/a";
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+double metric(const Json& m, const std::string& key) {
+    const Json* j = m.find(key);
+    return j ? j->number() : NAN;
+}
 
 Json num(double v) {
     return std::isfinite(v) ? Json(v) : Json();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <ostream>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -65,10 +66,16 @@ void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
         }
     }
 }
+
+void table_rows(std::ostream& os, [[maybe_unused]] const Case& c, const PostResult& r) {
+    [[maybe_unused]] const Json& m = r.metrics;
+    if (const Json* p = m.find("pga_input_m_s2"))
+        os << "| pga_input_m_s2 | " << fmt(p->number()) << " |\n";
+}
 }  // namespace
 
 const Metric input_motion = {"input_motion",
     "input_motion.{sampled, dt_s, pga_m_s2, pga_g, pga_vertical_m_s2, pgv_m_s, ..., spectrum}, pga_input_m_s2",
-    "the run's input_motion.csv or base monitor", compute};
+    "the run's input_motion.csv or base monitor", compute, table_rows};
 
 }  // namespace seisph::post

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <ostream>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -265,10 +266,141 @@ void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
         m["limit_equilibrium"]["reason"] = le.reason;
     }
 }
+
+void section(std::ostream& os, [[maybe_unused]] const Case& c, const PostResult& r) {
+    [[maybe_unused]] const Json& m = r.metrics;
+    const SlopeLimitEquilibrium& le = r.le;
+    const Json& s = *m.find("slip_surface");
+    os << "\n## Limit equilibrium (Bishop simplified, critical circle by grid search)\n\n";
+    if (!le.applicable) {
+        os << "Not applicable: " << le.reason << ".\n";
+        return;
+    }
+    os << "Body `" << le.body << "`: H = " << fmt(le.height) << " m at " << fmt(le.angle_deg)
+       << " deg, c = " << fmt(le.section.c)
+       << " Pa, phi = " << fmt(le.section.phi * 180 / std::numbers::pi)
+       << " deg, gamma = " << fmt(le.section.gamma) << " N/m^3.\n\n| result | value |\n|---|---|\n";
+    os << "| FS static | " << fmt(le.critical.fs) << " |\n";
+    os << "| FS pseudo-static (k_h = " << fmt(le.k_h) << ") | "
+       << (le.pseudo && le.pseudo->ok() ? fmt(le.pseudo->fs) : std::string("n/a")) << " |\n";
+    os << "| k_y (FS = 1) | " << fmt(le.k_y) << " |\n";
+    os << "| critical circle centre (m) | (" << fmt(le.critical.circle.xc) << ", "
+       << fmt(le.critical.circle.yc) << ") |\n| radius (m) | " << fmt(le.critical.circle.R)
+       << " |\n| enters / exits at x (m) | " << fmt(le.critical.x_entry) << " / "
+       << fmt(le.critical.x_exit) << " |\n";
+    os << "| Culmann critical height (m) | " << fmt(le.culmann_height) << " |\n";
+    os << "\n## SPH against limit equilibrium\n\n";
+    const double umax = metric(m, "max_displacement_m");
+    // A shaken run's displacement is the motion's doing as much as gravity's: say so, so that
+    // "stands" and a large displacement do not read as a contradiction.
+    const bool shaken = m.find("pga_input_m_s2") != nullptr;
+    os << "Bishop says the slope " << (le.critical.fs > 1 ? "stands" : "fails")
+       << " under gravity alone (FS " << fmt(le.critical.fs) << "); SPH's largest displacement"
+       << (shaken ? ", with the ground motion," : "") << " is " << fmt(umax) << " m ("
+       << fmt(100 * umax / le.height, "%.3g")
+       << " % of H). The SPH slip surface by displacement lies on average "
+       << fmt(metric(s, "bishop_mean_vertical_distance_m"))
+       << " m from the critical circle; IoU of the two "
+       << "slip masses " << fmt(metric(s, "bishop_iou")) << ".\n";
+    os << "\n## Newmark sliding block against SPH\n\n";
+    const Json& nm = *m.find("newmark");
+    const Json* nd = m.find("newmark_displacement_m");
+    os << "| quantity | value |\n|---|---|\n";
+    os << "| Newmark displacement (m) | " << fmt(nd ? nd->number() : NAN) << " |\n";
+    os << "| SPH sliding mass (|u| > " << fmt(c.post.slip_threshold)
+       << " m): max / mean displacement (m) | "
+       << fmt(metric(nm, "sph_sliding_mass_max_displacement_m")) << " / "
+       << fmt(metric(nm, "sph_sliding_mass_mean_displacement_m")) << " |\n";
+    os << "| k_y, PGA/g of the input | " << fmt(le.k_y) << ", " << fmt(metric(nm, "pga_input_g"))
+       << " |\n";
+    std::string note = r.newmark_note;
+    if (!note.empty())
+        note[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(note[0])));
+    os << "\n"
+       << note
+       << ". The Newmark block is rigid and slides on one surface with k_y from the "
+          "critical circle, driven by the base motion without the slope's amplification; SPH's "
+          "mass deforms and is shaken by the amplified motion, so the two agree at best in order "
+          "of magnitude.";
+    const double sph_max = metric(nm, "sph_sliding_mass_max_displacement_m");
+    if (const double nmd = nd ? nd->number() : NAN; nmd > 0 && sph_max > 0)
+        os << " Here SPH's largest displacement is " << fmt(sph_max / nmd, "%.3g")
+           << " times Newmark's.";
+    os << "\n";
+    if (const Json* em = nm.find("empirical")) {
+        os << "\n| the Newmark family | displacement (m): median [16 %, 84 %] |\n|---|---|\n";
+        os << "| SPH, the sliding mass's mean (relative to the base) | ";
+        const Json* o = m.find("displacement_origin");
+        os << fmt(o ? metric(*o, "final_displacement_m") : NAN) << " |\n";
+        os << "| rigid block on the input | " << fmt(nd ? nd->number() : NAN) << " |\n";
+        os << "| decoupled block on the mass's mean acceleration | "
+           << fmt(o ? metric(*o, "decoupled_newmark_displacement_m") : NAN) << " |\n";
+        for (const char* key : {"jibson_2007", "saygili_rathje_2008", "bray_travasarou_2007"}) {
+            const Json* e = em->find(key);
+            if (!e || !e->find("model")) {
+                os << "| " << key << " | n/a ("
+                   << "needs [post] magnitude) |\n";
+                continue;
+            }
+            os << "| " << *e->find("model")->string() << " | " << fmt(metric(*e, "median_m"))
+               << " [" << fmt(metric(*e, "percentile_16_m")) << ", "
+               << fmt(metric(*e, "percentile_84_m")) << "]";
+            if (metric(*e, "p_zero") > 0) os << ", P(D = 0) " << fmt(metric(*e, "p_zero"));
+            os << " |\n";
+        }
+        os << "\nThe predictors are regressions of rigid and decoupled sliding blocks on recorded "
+              "motions (their spread is the 16-84 % range); they, the rigid block and the "
+              "decoupled block should agree with SPH where the slope slides as a block on one "
+              "surface with little deformation (small displacements, a few centimetres); they "
+              "should not where the mass deforms, flows or loses its strength, which is where "
+              "SPH is needed.\n";
+    }
+    if (const Json* o = m.find("displacement_origin")) {
+        const double D = metric(*o, "final_displacement_m");
+        os << "\n## Where the displacement comes from\n\n"
+           << "The sliding mass here is the soil inside the critical circle at k_y (the mass the "
+              "Newmark block stands for); its mean motion is the monitor `sliding_mass`, and "
+              "sliding_mass.png draws it beside the input.\n\n";
+        os << "| quantity | value |\n|---|---|\n";
+        os << "| mean displacement of the mass, SPH (m) | " << fmt(D) << " |\n";
+        os << "| peak mean acceleration of the mass / input PGA | "
+           << fmt(metric(*o, "peak_mean_acceleration_over_pga")) << " |\n";
+        os << "| yield acceleration a_y (m/s^2); last time the base reached it (s) | "
+           << fmt(metric(*o, "a_y_m_s2")) << "; "
+           << fmt(metric(*o, "input_last_exceedance_of_a_y_s")) << " |\n";
+        os << "| input Arias intensity (m/s); 5-95 % times (s) | "
+           << fmt(metric(*o, "input_arias_intensity_m_s")) << "; "
+           << fmt(metric(*o, "input_arias_t5_s")) << " - " << fmt(metric(*o, "input_arias_t95_s"))
+           << " |\n";
+        os << "| share of the displacement after the last exceedance of a_y | "
+           << fmt(metric(*o, "share_after_last_exceedance")) << " |\n";
+        os << "| share accrued while the base acceleration was below a_y | "
+           << fmt(metric(*o, "share_while_base_below_a_y")) << " |\n";
+        os << "| share after the input's 95 % Arias time | "
+           << fmt(metric(*o, "share_after_input_arias_t95")) << " |\n";
+        os << "| peak mean velocity (m/s) at t (s); below 1 % of it from t (s) | "
+           << fmt(metric(*o, "peak_velocity_m_s")) << " at "
+           << fmt(metric(*o, "peak_velocity_time_s")) << "; "
+           << fmt(metric(*o, "below_1pct_of_peak_velocity_from_s")) << " |\n";
+        const double late = metric(*o, "share_after_last_exceedance");
+        os << "\nA rigid block moves only while the base exceeds a_y. ";
+        if (std::isfinite(late) && late > 0.2)
+            os << fmt(100 * late, "%.3g")
+               << " % of this mass's displacement came after the base last reached a_y: it is "
+                  "driven by the slope's own response (amplification in a softened, yielded mass, "
+                  "or a mass that has lost its strength and flows), or it is numerical drift; "
+                  "the decoupled block, driven by the mass's own mean acceleration, shows how much "
+                  "of it a sliding-block reading of that response explains.\n";
+        else
+            os << "Most of this mass's displacement accrued before the base last reached a_y, in "
+                  "the strong phase, as a sliding block's does (though it moves between the "
+                  "instants of exceedance too: a deforming mass is not a rigid block).\n";
+    }
+}
 }  // namespace
 
 const Metric limit_equilibrium = {"limit_equilibrium",
     "limit_equilibrium, newmark, newmark_displacement_m, sliding_mass_max_displacement_m",
-    "the input motion (input_motion), the sliding mass monitor, the moved soil (slip_surface)", compute};
+    "the input motion (input_motion), the sliding mass monitor, the moved soil (slip_surface)", compute, nullptr, section};
 
 }  // namespace seisph::post

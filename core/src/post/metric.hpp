@@ -1,5 +1,6 @@
 // The metrics of post_process (seisph/post.hpp), one per file in this folder, each declared by
-// its name, what it writes into summary.json's `metrics`, what it reads, and its compute().
+// its name, what it writes into summary.json's `metrics`, what it reads, its compute(), and
+// its lines in report.md (rows of the metrics table and/or a section of its own).
 // They run in the order of the list in metrics.cpp (one line each), which is the order of the
 // keys in summary.json. Adding a metric: a new file here defining `const Metric my_metric`,
 // its declaration below, and its line in metrics.cpp (and core/CMakeLists.txt picks up the
@@ -7,6 +8,8 @@
 #pragma once
 
 #include <cstddef>
+#include <iosfwd>
+#include <string>
 #include <vector>
 
 #include "seisph/intensity.hpp"
@@ -50,6 +53,10 @@ struct Metric {
     const char* writes;  ///< the keys it adds to summary.json's metrics
     const char* needs;   ///< what it reads (files, and the metrics before it)
     void (*compute)(const Inputs&, Shared&, PostResult&);
+    /// its rows of report.md's metrics table ("| name | value |"), or nullptr
+    void (*table_rows)(std::ostream&, const Case&, const PostResult&) = nullptr;
+    /// its own section of report.md, after the table, or nullptr
+    void (*section)(std::ostream&, const Case&, const PostResult&) = nullptr;
 };
 
 /// The metrics in the order they run (metrics.cpp).
@@ -58,6 +65,10 @@ const std::vector<Metric>& metrics();
 extern const Metric input_motion, monitor_motion, slip_surface, toe_runout, limit_equilibrium;
 
 // ---- shared helpers (common.cpp)
+/// A figure for report.md ("n/a" when not finite).
+std::string fmt(double v, const char* f = "%.4g");
+/// The number under `key` (searched depth-first), NaN when absent.
+double metric(const Json& m, const std::string& key);
 Json num(double v);  ///< the number, or null when not finite
 /// Periods of the reported spectra: 0 (the PGA), then 40 from 0.05 to 5 s, evenly in log T.
 std::vector<double> spectrum_periods();

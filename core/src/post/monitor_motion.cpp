@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <ostream>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -80,10 +81,24 @@ void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
     }
 
 }
+
+void section(std::ostream& os, [[maybe_unused]] const Case& c, const PostResult& r) {
+    [[maybe_unused]] const Json& m = r.metrics;
+    if (const Json* pr = m.find("pga_amplification_reference")) {
+        os << "\n## PGA amplification against published values\n\n";
+        if (!c.post.pga_reference_source.empty()) os << c.post.pga_reference_source << "\n\n";
+        os << "| monitor | this run | reference | difference |\n|---|---|---|---|\n";
+        for (const auto& [name, ref] : c.post.pga_reference)
+            if (const Json* j = pr->find(name))
+                os << "| " << name << " | " << fmt(metric(*j, "run")) << " | " << fmt(ref) << " | "
+                   << fmt(metric(*j, "difference"), "%+.3g") << " ("
+                   << fmt(100 * metric(*j, "relative_difference"), "%+.3g") << " %) |\n";
+    }
+}
 }  // namespace
 
 const Metric monitor_motion = {"monitor_motion",
     "pga_lowpass_hz, resolved_frequency_hz, pga_m_s2, pga_amplification, monitor_intensity, pga_amplification_reference, input_motion.pga_lowpassed_m_s2",
-    "monitors.csv; input_motion (pga_in, periods, the input spectrum)", compute};
+    "monitors.csv; input_motion (pga_in, periods, the input spectrum)", compute, nullptr, section};
 
 }  // namespace seisph::post

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <ostream>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -250,10 +251,27 @@ void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
     }
 
 }
+
+void section(std::ostream& os, [[maybe_unused]] const Case& c, const PostResult& r) {
+    [[maybe_unused]] const Json& m = r.metrics;
+    const Json& s = *m.find("slip_surface");
+    os << "\n## Slip surfaces\n\nBy maximum shear strain (" << r.strain_field
+       << " >= " << fmt(r.strain_threshold) << ", " << r.by_strain.x.size()
+       << " columns) and by displacement (|u| > " << fmt(c.post.slip_threshold) << " m, "
+       << r.by_displacement.x.size()
+       << " columns), in the initial configuration, over the largest connected region of each: "
+          "per lattice column the particle of largest strain (the crest of the shear band), and "
+          "the bottom of the lowest moved particle (slip_surface.csv, slip_surfaces.png).\n\n";
+    os << "| overlap | value |\n|---|---|\n";
+    os << "| common columns | " << fmt(metric(s, "common_columns"), "%.0f") << " |\n";
+    os << "| mean vertical distance (m) | " << fmt(metric(s, "mean_vertical_distance_m")) << " |\n";
+    os << "| max vertical distance (m) | " << fmt(metric(s, "max_vertical_distance_m")) << " |\n";
+    os << "| IoU of the soil above each | " << fmt(metric(s, "iou")) << " |\n";
+}
 }  // namespace
 
 const Metric slip_surface = {"slip_surface",
     "slip_surface.{strain_field, strain_threshold, displacement_threshold_m, points_*, common_*, *_vertical_distance_m, iou, bishop_*}",
-    "particles/final.csv; the limit equilibrium (critical circle)", compute};
+    "particles/final.csv; the limit equilibrium (critical circle)", compute, nullptr, section};
 
 }  // namespace seisph::post

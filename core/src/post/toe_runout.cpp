@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <ostream>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -53,10 +54,17 @@ void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
     }
 
 }
+
+void table_rows(std::ostream& os, [[maybe_unused]] const Case& c, const PostResult& r) {
+    [[maybe_unused]] const Json& m = r.metrics;
+    if (m.find("toe_runout_m"))
+        os << "| toe_runout_m (deposit front beyond the toe) | " << fmt(metric(m, "toe_runout_m"))
+           << " |\n";
+}
 }  // namespace
 
 const Metric toe_runout = {"toe_runout",
     "toe_runout_m",
-    "particles/final.csv; the limit equilibrium (the slope's toe and crest)", compute};
+    "particles/final.csv; the limit equilibrium (the slope's toe and crest)", compute, table_rows};
 
 }  // namespace seisph::post
