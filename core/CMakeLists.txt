@@ -4,6 +4,7 @@ set(SEISPH_CORE_SOURCES
   src/config.cpp
   src/config_reader.cpp
   src/convergence.cpp
+  src/csv.cpp
   src/decomposition.cpp
   src/engine.cpp
   src/engine_plan.cpp

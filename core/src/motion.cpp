@@ -12,6 +12,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "seisph/csv.hpp"
 #include "seisph/errors.hpp"
 
 namespace seisph::motion {
@@ -76,9 +77,7 @@ std::vector<std::string> tokens(const std::string& s) {
 }
 
 bool to_number(const std::string& s, double& v) {
-    char* end = nullptr;
-    v = std::strtod(s.c_str(), &end);
-    return end != s.c_str() && *end == '\0' && std::isfinite(v);
+    return csv::parse_number(s, v);  // the one number parser of every reader (csv.hpp)
 }
 
 double number(const Lines& l, std::size_t line, const std::string& tok, const char* what) {

@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "seisph/case.hpp"
+#include "seisph/csv.hpp"
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/geometry.hpp"
@@ -294,87 +295,22 @@ PostParticles post_particles(const Engine& e) {
 
 namespace {
 
-std::vector<std::string> split_csv(const std::string& line) {
-    std::vector<std::string> out;
-    std::size_t start = 0;
-    while (true) {
-        const auto comma = line.find(',', start);
-        out.push_back(
-            line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-    }
-    if (!out.empty() && !out.back().empty() && out.back().back() == '\r') out.back().pop_back();
-    return out;
-}
-
-double to_number(const std::string& s, const std::filesystem::path& file, std::size_t line,
-                 const std::string& col) {
-    double v = 0;
-    const char* b = s.data();
-    const char* end = s.data() + s.size();
-    const auto [ptr, ec] = std::from_chars(b, end, v);
-    if (ec != std::errc() || ptr != end || s.empty())
-        throw InputError(file.string() + ":" + std::to_string(line) + ": column " + col + ": \"" +
-                         s + "\" is not a number");
-    return v;
-}
-
-std::vector<std::string> read_lines(const std::filesystem::path& file) {
-    std::ifstream in(file);
-    if (!in) throw InputError(file.string() + ": cannot open (is this a finished run directory?)");
-    std::vector<std::string> lines;
-    std::string l;
-    while (std::getline(in, l)) lines.push_back(l);
-    if (lines.empty()) throw InputError(file.string() + ": empty file");
-    return lines;
-}
-
-// Column name -> index. A name twice is an error: rows are checked against the header's width,
-// which must then be the number of names.
-std::map<std::string, std::size_t> header_columns(const std::vector<std::string>& cols,
-                                                  const std::filesystem::path& file) {
-    std::map<std::string, std::size_t> m;
-    for (std::size_t i = 0; i < cols.size(); ++i)
-        if (!m.emplace(cols[i], i).second)
-            throw InputError(file.string() + ":1: the header has column '" + cols[i] + "' twice");
-    return m;
-}
-
-std::size_t need_column(const std::map<std::string, std::size_t>& h, const std::string& name,
-                        const std::filesystem::path& file) {
-    const auto it = h.find(name);
-    if (it == h.end())
-        throw InputError(file.string() + ": the header has no column '" + name + "'");
-    return it->second;
-}
-
 }  // namespace
 
-// The fields of one data row; a row shorter than the header is an error naming file and line.
-static std::vector<std::string> row_fields(const std::string& line, std::size_t columns,
-                                           const std::filesystem::path& file, std::size_t line_no) {
-    auto f = split_csv(line);
-    if (f.size() < columns)
-        throw InputError(file.string() + ":" + std::to_string(line_no) + ": " +
-                         std::to_string(f.size()) + " columns, the header has " +
-                         std::to_string(columns));
-    return f;
-}
 
 PostParticles read_particles_csv(const std::filesystem::path& file, const Case& c) {
     if (kDim != 2) throw InputError(file.string() + ": reading particles back is 2D only");
-    const auto lines = read_lines(file);
-    const auto h = header_columns(split_csv(lines[0]), file);
+    const auto lines = csv::read_lines(file);
+    const auto h = csv::header_columns(csv::split(lines[0]), file);
     const char* names[] = {"kind", "material", "x",       "y",   "x0",  "y0",  "ux",  "uy",
                            "vx",   "vy",       "density", "sxx", "syy", "szz", "sxy", "eps_p"};
     std::size_t col[16];
-    for (int k = 0; k < 16; ++k) col[k] = need_column(h, names[k], file);
+    for (int k = 0; k < 16; ++k) col[k] = csv::need_column(h, names[k], file);
     PostParticles p;
     const double vol = std::pow(c.dx, kDim);  // as the engine sets the mass
     for (std::size_t ln = 1; ln < lines.size(); ++ln) {
         if (lines[ln].empty()) continue;
-        const auto f = row_fields(lines[ln], h.size(), file, ln + 1);
+        const auto f = csv::row_fields(lines[ln], h.size(), file, ln + 1);
         const std::string& kind = f[col[0]];
         Kind k = Kind::soil;
         bool known = false;
@@ -394,7 +330,7 @@ PostParticles read_particles_csv(const std::filesystem::path& file, const Case& 
         }
         p.material.push_back(mat);
         double v[16];
-        for (int j = 2; j < 16; ++j) v[j] = to_number(f[col[j]], file, ln + 1, names[j]);
+        for (int j = 2; j < 16; ++j) v[j] = csv::number(f[col[j]], file, ln + 1, names[j]);
         for (int d = 0; d < 2; ++d) {
             p.pos[d].push_back(v[2 + d]);
             p.pos0[d].push_back(v[4 + d]);
@@ -413,12 +349,12 @@ PostParticles read_particles_csv(const std::filesystem::path& file, const Case& 
 
 std::vector<MonitorSeries> read_monitors_csv(const std::filesystem::path& file, const Case& c,
                                              MonitorSeries& base, MonitorSeries* sliding) {
-    const auto lines = read_lines(file);
-    const auto h = header_columns(split_csv(lines[0]), file);
+    const auto lines = csv::read_lines(file);
+    const auto h = csv::header_columns(csv::split(lines[0]), file);
     const char* names[] = {"time_s", "monitor", "x_m",    "y_m",     "ux_m",
                            "uy_m",   "vx_m_s",  "vy_m_s", "ax_m_s2", "ay_m_s2"};
     std::size_t col[10];
-    for (int k = 0; k < 10; ++k) col[k] = need_column(h, names[k], file);
+    for (int k = 0; k < 10; ++k) col[k] = csv::need_column(h, names[k], file);
     std::vector<MonitorSeries> mons;
     std::map<std::string, std::size_t> index;
     for (const auto& m : c.monitors) {
@@ -430,7 +366,7 @@ std::vector<MonitorSeries> read_monitors_csv(const std::filesystem::path& file, 
     MonitorSeries sliding_read;
     for (std::size_t ln = 1; ln < lines.size(); ++ln) {
         if (lines[ln].empty()) continue;
-        const auto f = row_fields(lines[ln], h.size(), file, ln + 1);
+        const auto f = csv::row_fields(lines[ln], h.size(), file, ln + 1);
         const std::string& name = f[col[1]];
         MonitorSeries* m = nullptr;
         if (name == "base_input")
@@ -444,7 +380,7 @@ std::vector<MonitorSeries> read_monitors_csv(const std::filesystem::path& file, 
                              "\" is not a monitor of resolved.toml");
         double v[10];
         for (int j = 0; j < 10; ++j)
-            if (j != 1) v[j] = to_number(f[col[j]], file, ln + 1, names[j]);
+            if (j != 1) v[j] = csv::number(f[col[j]], file, ln + 1, names[j]);
         m->t.push_back(v[0]), m->x.push_back(v[2]), m->y.push_back(v[3]), m->ux.push_back(v[4]);
         m->uy.push_back(v[5]), m->vx.push_back(v[6]), m->vy.push_back(v[7]), m->ax.push_back(v[8]);
         m->ay.push_back(v[9]);
@@ -454,23 +390,23 @@ std::vector<MonitorSeries> read_monitors_csv(const std::filesystem::path& file, 
 }
 
 motion::InputMotion read_input_motion_csv(const std::filesystem::path& file) {
-    const auto lines = read_lines(file);
+    const auto lines = csv::read_lines(file);
     motion::InputMotion in;
     std::size_t ln = 0;
     const std::string tag = "# applied base acceleration, sampled ";
     if (ln < lines.size() && lines[ln].rfind(tag, 0) == 0) in.grid = lines[ln++].substr(tag.size());
     if (ln >= lines.size()) throw InputError(file.string() + ": no header line");
-    const auto h = header_columns(split_csv(lines[ln]), file);
+    const auto h = csv::header_columns(csv::split(lines[ln]), file);
     const char* names[] = {"time_s", "ax_m_s2", "ay_m_s2"};
     std::size_t col[3];
-    for (int k = 0; k < 3; ++k) col[k] = need_column(h, names[k], file);
+    for (int k = 0; k < 3; ++k) col[k] = csv::need_column(h, names[k], file);
     std::vector<double> t;
     for (++ln; ln < lines.size(); ++ln) {
         if (lines[ln].empty()) continue;
-        const auto f = row_fields(lines[ln], h.size(), file, ln + 1);
-        t.push_back(to_number(f[col[0]], file, ln + 1, names[0]));
-        in.ax.push_back(to_number(f[col[1]], file, ln + 1, names[1]));
-        in.ay.push_back(to_number(f[col[2]], file, ln + 1, names[2]));
+        const auto f = csv::row_fields(lines[ln], h.size(), file, ln + 1);
+        t.push_back(csv::number(f[col[0]], file, ln + 1, names[0]));
+        in.ax.push_back(csv::number(f[col[1]], file, ln + 1, names[1]));
+        in.ay.push_back(csv::number(f[col[2]], file, ln + 1, names[2]));
     }
     if (t.size() < 2) throw InputError(file.string() + ": fewer than two samples");
     in.t0 = t.front();
