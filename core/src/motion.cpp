@@ -1,6 +1,8 @@
 // Ground-motion records: readers, baseline correction, consistent integration (motion.hpp).
 #include "seisph/motion.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -531,30 +533,6 @@ void highpass_zero_phase(std::vector<double>& x, double dt, double corner_hz, in
 }
 
 namespace {
-// Solve the small dense system m c = r by Gaussian elimination with partial pivoting.
-template <std::size_t N>
-std::array<double, N> solve(std::array<std::array<double, N>, N> m, std::array<double, N> r) {
-    for (std::size_t i = 0; i < N; ++i) {
-        std::size_t p = i;
-        for (std::size_t j = i + 1; j < N; ++j)
-            if (std::abs(m[j][i]) > std::abs(m[p][i])) p = j;
-        std::swap(m[i], m[p]), std::swap(r[i], r[p]);
-        if (m[i][i] == 0) return {};
-        for (std::size_t j = i + 1; j < N; ++j) {
-            const double f = m[j][i] / m[i][i];
-            for (std::size_t k = i; k < N; ++k) m[j][k] -= f * m[i][k];
-            r[j] -= f * r[i];
-        }
-    }
-    std::array<double, N> c{};
-    for (std::size_t i = N; i-- > 0;) {
-        double s = r[i];
-        for (std::size_t k = i + 1; k < N; ++k) s -= m[i][k] * c[k];
-        c[i] = s / m[i][i];
-    }
-    return c;
-}
-
 // Second derivative of (t/T)^j: the acceleration term of one polynomial basis function.
 double basis_acc(int j, double t, double T) {
     return j * (j - 1) * std::pow(t / T, j - 2) / (T * T);
@@ -579,22 +557,26 @@ void detrend_polynomial(std::vector<double>& acc, double dt) {
         b[j - kLo] = integrate(s);
     }
     // KKT system [B'B C'; C 0] [c; lambda] = [B'u; d] with C the final u and v of the basis.
-    std::array<std::array<double, kM>, kM> m{};
-    std::array<double, kM> r{};
+    Eigen::Matrix<double, kM, kM> m = Eigen::Matrix<double, kM, kM>::Zero();
+    Eigen::Matrix<double, kM, 1> r = Eigen::Matrix<double, kM, 1>::Zero();
     for (std::size_t k = 0; k < rec.u.size(); ++k)
         for (int i = 0; i < kN; ++i) {
-            r[i] += b[i].u[k] * rec.u[k];
-            for (int j = 0; j < kN; ++j) m[i][j] += b[i].u[k] * b[j].u[k];
+            r(i) += b[i].u[k] * rec.u[k];
+            for (int j = 0; j < kN; ++j) m(i, j) += b[i].u[k] * b[j].u[k];
         }
     for (int i = 0; i < kN; ++i) {
-        m[kN][i] = m[i][kN] = b[i].u.back();
-        m[kN + 1][i] = m[i][kN + 1] = b[i].v.back() * T;  // times T: rows of one magnitude
+        m(kN, i) = m(i, kN) = b[i].u.back();
+        m(kN + 1, i) = m(i, kN + 1) = b[i].v.back() * T;  // times T: rows of one magnitude
     }
-    r[kN] = rec.u.back();
-    r[kN + 1] = rec.v.back() * T;
-    const auto c = solve(m, r);
+    r(kN) = rec.u.back();
+    r(kN + 1) = rec.v.back() * T;
+    // The KKT matrix is symmetric but indefinite: LU with full pivoting (Eigen), and no
+    // correction at all when it is singular (a record too short to fit).
+    const Eigen::FullPivLU<Eigen::Matrix<double, kM, kM>> lu(m);
+    if (!lu.isInvertible()) return;
+    const Eigen::Matrix<double, kM, 1> c = lu.solve(r);
     for (std::size_t k = 0; k < n; ++k)
-        for (int j = kLo; j <= kHi; ++j) acc[k] -= c[j - kLo] * basis_acc(j, double(k) * dt, T);
+        for (int j = kLo; j <= kHi; ++j) acc[k] -= c(j - kLo) * basis_acc(j, double(k) * dt, T);
 }
 
 Baseline parse_baseline(const std::string& name) {
