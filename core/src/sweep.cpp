@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -1135,12 +1136,42 @@ std::string self_exe(const fs::path& exe) {
     return ec ? exe.string() : p.string();
 }
 
+/// Slurm's MaxArraySize: a job array holds at most that many tasks (indices 0 .. MaxArraySize -
+/// 1). From `scontrol show config`; Slurm's default, 1001, when scontrol is missing or does not
+/// say (then `why` says so).
+std::size_t slurm_max_array_size(std::string& why) {
+    constexpr std::size_t kSlurmDefault = 1001;
+    if (!find_on_path("scontrol")) {
+        why = "scontrol is not on PATH";
+        return kSlurmDefault;
+    }
+    const CommandResult r = run_command({"scontrol", "show", "config"});
+    if (r.rc != 0) {
+        why = "scontrol show config failed (exit " + std::to_string(r.rc) + ")";
+        return kSlurmDefault;
+    }
+    std::istringstream in(r.out);
+    for (std::string line; std::getline(in, line);) {
+        const auto eq = line.find('=');
+        if (eq == std::string::npos || trim(line.substr(0, eq)) != "MaxArraySize") continue;
+        const std::string v = trim(line.substr(eq + 1));
+        std::size_t n = 0;
+        const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+        if (ec == std::errc() && ptr == v.data() + v.size() && n >= 1) return n;
+        why = "scontrol show config: MaxArraySize = '" + v + "' is not a count";
+        return kSlurmDefault;
+    }
+    why = "scontrol show config does not give MaxArraySize";
+    return kSlurmDefault;
+}
+
 /// Write DIR/slurm/array-<n>.toml (the cases of the array, index order) and array-<n>.sbatch
 /// (the batch script), submit it with `sbatch --parsable --array=0-<k-1>`, and record the job
 /// array task of each case in cases/<case>/slurm_job.txt. Returns the job id; throws
 /// std::runtime_error when sbatch fails.
 std::string submit_slurm_array(const SweepOptions& opt, const Study& s, const fs::path& dir,
-                               const std::vector<std::size_t>& sub, const CaseLaunch& L) {
+                               const std::vector<std::size_t>& sub, const CaseLaunch& L,
+                               const std::string& after_job = "") {
     const fs::path adir = fs::absolute(dir);
     const fs::path sdir = adir / "slurm";
     fs::create_directories(sdir);
@@ -1188,6 +1219,9 @@ std::string submit_slurm_array(const SweepOptions& opt, const Study& s, const fs
     if (opt.partition) args.push_back("--partition=" + *opt.partition);
     if (opt.time_limit) args.push_back("--time=" + *opt.time_limit);
     if (opt.account) args.push_back("--account=" + *opt.account);
+    // a study split over several arrays with a --jobs limit: each array starts after the one
+    // before it has ended, so that the limit holds for the study, not per array
+    if (!after_job.empty()) args.push_back("--dependency=afterany:" + after_job);
     const fs::path script = sdir / (stem + ".sbatch");
     std::ostringstream sh;
     sh << "#!/bin/sh\n"
@@ -2082,11 +2116,30 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
         if (slurm && !collecting && !submit.empty()) {
             CaseLaunch launch{self_exe(opt.exe), s.base.string(), opt.threads,
                               opt.plugin_paths,  false,           {}};
-            const std::string id = submit_slurm_array(opt, s, dir, submit, launch);
+            std::string why_size;
+            const std::size_t max_tasks = slurm_max_array_size(why_size);
+            std::vector<std::string> ids;
+            for (std::size_t k0 = 0; k0 < submit.size(); k0 += max_tasks) {
+                const std::vector<std::size_t> part(
+                    submit.begin() + static_cast<std::ptrdiff_t>(k0),
+                    submit.begin() + static_cast<std::ptrdiff_t>(
+                                         std::min(submit.size(), k0 + max_tasks)));
+                ids.push_back(submit_slurm_array(opt, s, dir, part, launch,
+                                                 opt.jobs > 0 && !ids.empty() ? ids.back() : ""));
+            }
+            std::string id;
+            for (const auto& j : ids) id += (id.empty() ? "" : ", ") + j;
             if (!opt.quiet) {
-                std::cerr << "seisph sweep: " << s.name << ": submitted Slurm job array " << id
-                          << ": " << submit.size() << " task(s), " << opt.threads
-                          << " CPU(s) each (";
+                if (ids.size() > 1)
+                    std::cerr << "seisph sweep: " << s.name << ": " << submit.size()
+                              << " tasks, more than a job array holds here (MaxArraySize "
+                              << max_tasks << (why_size.empty() ? "" : ", " + why_size + ": Slurm's default")
+                              << "): " << ids.size() << " arrays"
+                              << (opt.jobs > 0 ? ", each after the one before (--jobs)" : "")
+                              << "\n";
+                std::cerr << "seisph sweep: " << s.name << ": submitted Slurm job array"
+                          << (ids.size() > 1 ? "s " : " ") << id << ": " << submit.size()
+                          << " task(s), " << opt.threads << " CPU(s) each (";
                 for (std::size_t k = 0; k < submit.size(); ++k)
                     std::cerr << (k ? ", " : "") << s.cases[submit[k]].name;
                 std::cerr << "); " << n_before << " finished before"
@@ -2100,7 +2153,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                           << "/<case>.log; when it is done run the same command again, or with "
                              "--collect, for study.csv and report.md\n";
             }
-            std::cout << id << "\n";
+            for (const auto& j : ids) std::cout << j << "\n";
             return kExitOk;
         }
         if (!opt.quiet) {

@@ -140,6 +140,50 @@ TEST_CASE("sweep --scheduler slurm: bad scheduler options exit 2 before anything
     CHECK(!fs::exists(dir / "out"));
 }
 
+// More cases than Slurm's MaxArraySize (scontrol stood in for): the study goes out as several
+// arrays, each within the limit, and with --jobs each array waits for the one before it.
+TEST_CASE("sweep --scheduler slurm: a study larger than MaxArraySize is split into arrays") {
+    const fs::path dir = test::temp_dir("slurm-split");
+    const fs::path bin = dir / "bin";
+    fs::create_directories(bin);
+    auto script = [&](const std::string& name, const std::string& body) {
+        std::ofstream(bin / name) << "#!/bin/sh\n" << body;
+        fs::permissions(bin / name, fs::perms::owner_all);
+    };
+    const std::string d = dir.string();
+    // each call's arguments into sbatch_args_<job id>; job ids 77, 78, ...
+    script("sbatch", "n=$(cat " + d + "/n 2>/dev/null || echo 76); n=$((n + 1)); echo $n > " + d +
+                         "/n; printf '%s\\n' \"$@\" > " + d + "/sbatch_args_$n; echo \"$n;c\"\n");
+    script("squeue", "exit 0\n");
+    script("scontrol", "printf 'Configuration data as of 2026-12-18T10:00:00\\nMaxArraySize            "
+                       "= 2\\nMaxJobCount             = 10000\\n'\n");
+    const std::string path = "PATH=" + bin.string() + ":$PATH ";
+    const fs::path study = dir / "s.toml";
+    std::ofstream(study) << "[study]\nbase = \""
+                         << (test::source_dir() / "tests/data/tiny.toml").string()
+                         << "\"\n[[axes]]\nname = \"e\"\nkey = \"materials.soil.young_modulus\"\n"
+                            "values = [1.0e7, 2.0e7, 3.0e7]\nlabels = [\"a\", \"b\", \"c\"]\n";
+    const fs::path out = dir / "out";
+    const Result sub = sh(path + SEISPH_EXE + " sweep " + study.string() + " --out " +
+                          out.string() + " --scheduler slurm --jobs 1");
+    INFO(sub.output);
+    REQUIRE(sub.code == 0);
+    CHECK(sub.output.find("77\n78\n") != std::string::npos);  // one job id a line
+    CHECK(sub.output.find("3 tasks, more than a job array holds here (MaxArraySize 2): 2 arrays, "
+                          "each after the one before (--jobs)") != std::string::npos);
+    const std::string first = test::read_file(dir / "sbatch_args_77"),
+                      second = test::read_file(dir / "sbatch_args_78");
+    CHECK(first.find("--array=0-1%1\n") != std::string::npos);
+    CHECK(first.find("--dependency") == std::string::npos);
+    CHECK(second.find("--array=0-0%1\n") != std::string::npos);
+    CHECK(second.find("--dependency=afterany:77\n") != std::string::npos);
+    CHECK(test::read_file(out / "cases/a/slurm_job.txt") == "77_0\n");
+    CHECK(test::read_file(out / "cases/b/slurm_job.txt") == "77_1\n");
+    CHECK(test::read_file(out / "cases/c/slurm_job.txt") == "78_0\n");
+    CHECK(test::read_file(out / "slurm/array-2.toml").find("name = 'c'") != std::string::npos);
+    CHECK(!fs::exists(dir / "sbatch_args_79"));
+}
+
 // sbatch and squeue stood in for by scripts: the sbatch command line, the queue's view of each
 // case, the local scheduler leaving queued cases to Slurm, sweep-task by hand, a failing sbatch.
 TEST_CASE(
