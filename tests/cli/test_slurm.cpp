@@ -25,13 +25,7 @@ namespace {
 using Result = test::CliResult;
 
 Result sh(const std::string& cmd) {
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    REQUIRE(p);
-    std::string out;
-    char buf[4096];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+    return test::shell(cmd);
 }
 
 Result sweep_cli(const std::string& args) {
