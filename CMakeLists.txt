@@ -12,6 +12,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SEISPH_BUILD_TESTS "Build the doctest suites" ON)
+# Issue 22: code for this machine's CPU (AVX2/AVX-512 where it has them). Faster here, not
+# portable to an older CPU; the default build stays portable (x86-64 baseline).
+option(SEISPH_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
 option(SEISPH_BUILD_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang only; make fuzz)" OFF)
 set(SEISPH_DIM 2 CACHE STRING "Spatial dimension of the core (2 = plane strain)")
 # Issue 16: the 2D build also builds the 3D instantiation of the core, the plugins its tests
@@ -70,6 +73,9 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(SEISPH_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/seisph/plugins)
 
 add_compile_options(-Wall -Wextra)
+if(SEISPH_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 include(GNUInstallDirs)
 include(core/cmake/seisph_plugin.cmake)
