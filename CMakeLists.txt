@@ -13,19 +13,15 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SEISPH_BUILD_TESTS "Build the doctest suites" ON)
 option(SEISPH_BUILD_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang only; make fuzz)" OFF)
-set(SEISPH_DIM 2 CACHE STRING "Spatial dimension of the core (2 = plane strain)")
-# Issue 16: the 2D build also builds the 3D instantiation of the core, the plugins its tests
-# need and its verification tests (verification3d_tests), in build/3d/ laid out as the build tree
-# (3d/lib, 3d/lib/seisph/plugins, 3d/bin); `make test` runs both. The 3D CLI and the other 3D
-# plugins are built on request: cmake --build build --target seisph-3d-all.
-if(SEISPH_DIM EQUAL 2)
-  option(SEISPH_BUILD_3D "Also build the 3D core, plugins and tests (build/3d)" ${SEISPH_BUILD_TESTS})
-else()
-  set(SEISPH_BUILD_3D OFF)
+# Issue 16 section 2: one seisph for 2D and 3D ([case] dimension). The build makes the core,
+# the command line and every plugin for both dimensions (lib/libseisph-core.so and
+# libseisph-core-3d.so; plugins seisph_<name>.so and seisph_<name>.3d.so) and the 3D
+# verification tests; -DSEISPH_BUILD_3D=OFF builds 2D only (a 3D case is then refused).
+option(SEISPH_BUILD_3D "Also build the 3D core, command line, plugins and tests" ON)
+if(DEFINED SEISPH_DIM AND NOT SEISPH_DIM EQUAL 2)
+  message(FATAL_ERROR "SEISPH_DIM is gone: one build runs 2D and 3D cases ([case] dimension = 3); "
+    "drop -DSEISPH_DIM (and use -DSEISPH_BUILD_3D=OFF for a 2D-only build)")
 endif()
-set(SEISPH_3D_DIR ${CMAKE_BINARY_DIR}/3d)
-# plugins built for 3D by default (the 3D tests use them); the rest with seisph-3d-all
-set(SEISPH_3D_PLUGINS linear_elastic rigid_wall)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -49,9 +45,6 @@ add_compile_options(-Wall -Wextra)
 include(GNUInstallDirs)
 include(core/cmake/seisph_plugin.cmake)
 
-if(SEISPH_BUILD_3D)
-  add_custom_target(seisph-3d-all)  # the 3D CLI and every plugin in 3D (core/, seisph_plugin.cmake)
-endif()
 add_subdirectory(core)
 add_subdirectory(plugins)
 

@@ -27,41 +27,47 @@ set(SEISPH_CORE_SOURCES
   src/suite_stats.cpp
   src/sweep.cpp
   src/wall.cpp)
-add_library(seisph-core SHARED ${SEISPH_CORE_SOURCES})
-add_library(seisph::core ALIAS seisph-core)
-target_include_directories(seisph-core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-target_compile_definitions(seisph-core PUBLIC SEISPH_DIM=${SEISPH_DIM})
-target_link_libraries(seisph-core
-  PUBLIC OpenMP::OpenMP_CXX
-  PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG Eigen3::Eigen ${CMAKE_DL_LIBS})
-set_target_properties(seisph-core PROPERTIES OUTPUT_NAME seisph-core)
-
-# One file per command (cli/cmd_<name>.cpp registers itself); new commands need no edit here.
-file(GLOB SEISPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(seisph ${SEISPH_CLI_SOURCES})
-target_link_libraries(seisph PRIVATE seisph-core Boost::program_options)
-set_target_properties(seisph PROPERTIES BUILD_RPATH "$ORIGIN/../lib" INSTALL_RPATH "$ORIGIN/../lib")
-
-# The 3D instantiation beside the 2D one (SEISPH_BUILD_3D, top-level CMakeLists.txt): the same
-# sources with SEISPH_DIM=3 in build/3d/lib (same library name, own directory), the CLI as
-# build/3d/bin/seisph (on request: seisph-3d-all), which finds the 3D plugins at
-# ../lib/seisph/plugins as the 2D one does. Not installed.
-if(SEISPH_BUILD_3D)
-  add_library(seisph-core-3d SHARED ${SEISPH_CORE_SOURCES})
-  target_include_directories(seisph-core-3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_compile_definitions(seisph-core-3d PUBLIC SEISPH_DIM=3)
-  target_link_libraries(seisph-core-3d
+# One core library per spatial dimension (issue 16 section 2): the same sources with
+# SEISPH_DIM=2 (libseisph-core.so) and SEISPH_DIM=3 (libseisph-core-3d.so, with
+# SEISPH_BUILD_3D), side by side in lib/. A process loads one of them (the seisph executable
+# picks it by the case's [case] dimension, cli/front/seisph.cpp).
+function(seisph_add_core target dim output)
+  add_library(${target} SHARED ${SEISPH_CORE_SOURCES})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+  target_compile_definitions(${target} PUBLIC SEISPH_DIM=${dim})
+  target_link_libraries(${target}
     PUBLIC OpenMP::OpenMP_CXX
     PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG Eigen3::Eigen ${CMAKE_DL_LIBS})
-  set_target_properties(seisph-core-3d PROPERTIES OUTPUT_NAME seisph-core
-    LIBRARY_OUTPUT_DIRECTORY ${SEISPH_3D_DIR}/lib)
-  add_executable(seisph-3d EXCLUDE_FROM_ALL ${SEISPH_CLI_SOURCES})
-  target_link_libraries(seisph-3d PRIVATE seisph-core-3d Boost::program_options)
-  set_target_properties(seisph-3d PROPERTIES OUTPUT_NAME seisph
-    RUNTIME_OUTPUT_DIRECTORY ${SEISPH_3D_DIR}/bin BUILD_RPATH "$ORIGIN/../lib")
-  add_dependencies(seisph-3d-all seisph-3d)
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output})
+endfunction()
+
+# The command line of one dimension (every cli/*.cpp, cli/entry.cpp's seisph_cli_main) as a
+# library against that dimension's core; the seisph executable loads one of them.
+file(GLOB SEISPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+function(seisph_add_cli target core output)
+  add_library(${target} SHARED ${SEISPH_CLI_SOURCES})
+  target_link_libraries(${target} PRIVATE ${core} Boost::program_options)
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output}
+    CXX_VISIBILITY_PRESET hidden BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
+endfunction()
+
+seisph_add_core(seisph-core 2 seisph-core)
+add_library(seisph::core ALIAS seisph-core)
+seisph_add_cli(seisph-cli seisph-core seisph-cli)
+if(SEISPH_BUILD_3D)
+  seisph_add_core(seisph-core-3d 3 seisph-core-3d)
+  add_library(seisph::core-3d ALIAS seisph-core-3d)
+  seisph_add_cli(seisph-cli-3d seisph-core-3d seisph-cli-3d)
+endif()
+
+# One executable for both dimensions: it loads ../lib/libseisph-cli.so or libseisph-cli-3d.so.
+add_executable(seisph cli/front/seisph.cpp)
+target_link_libraries(seisph PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(seisph seisph-cli)
+if(SEISPH_BUILD_3D)
+  add_dependencies(seisph seisph-cli-3d)
 endif()
 
 # ---- install: the CLI, the core library, the public headers (the plugin SDK) and a CMake
@@ -74,6 +80,14 @@ set_target_properties(seisph-core PROPERTIES EXPORT_NAME core)
 install(TARGETS seisph-core EXPORT seisphTargets
   LIBRARY DESTINATION lib
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS seisph-cli LIBRARY DESTINATION lib)
+if(SEISPH_BUILD_3D)
+  set_target_properties(seisph-core-3d PROPERTIES EXPORT_NAME core-3d)
+  install(TARGETS seisph-core-3d EXPORT seisphTargets
+    LIBRARY DESTINATION lib
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS seisph-cli-3d LIBRARY DESTINATION lib)
+endif()
 install(TARGETS seisph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/seisph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(SEISPH_CMAKE_DIR lib/cmake/seisph)

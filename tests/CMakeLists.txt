@@ -25,36 +25,26 @@ function(seisph_add_test name)
   target_link_libraries(${name} PRIVATE seisph-core doctest::doctest Eigen3::Eigen ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE ${SEISPH_TEST_DEFS})
   add_dependencies(${name} linear_elastic drucker_prager mu_i rigid_wall clamp fixity free_field record harmonic ricker sweep synthetic seisph fixture_bad_api fixture_throwing fixture_not_a_plugin)
+  if(SEISPH_BUILD_3D)
+    add_dependencies(${name} fixture_wrong_dimension)
+  endif()
   # One OpenMP thread per test: ctest runs tests side by side, and oversubscribed OpenMP
   # barriers cost 10x. Thread-count behaviour is tested explicitly where it matters.
   doctest_discover_tests(${name} TEST_PREFIX "${name}: " WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS ${ARG_LABEL})
 endfunction()
 
-# The 3D verification set (issue 16 section 2): against seisph-core-3d and build/3d's plugins
-# in the 2D build (SEISPH_BUILD_3D), against the core itself in a build with SEISPH_DIM=3, which
-# builds only this set (the other suites are written for 2D).
-function(seisph_add_test_3d name)
-  cmake_parse_arguments(ARG "" "CORE;PLUGIN_DIR;EXE" "SOURCES;DEPS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:seisph_test_main>)
-  target_link_libraries(${name} PRIVATE ${ARG_CORE} doctest::doctest Eigen3::Eigen)
-  target_compile_definitions(${name} PRIVATE
-    SEISPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SEISPH_PLUGIN_DIR="${ARG_PLUGIN_DIR}"
-    SEISPH_FIXTURE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures" SEISPH_EXE="${ARG_EXE}")
-  add_dependencies(${name} ${ARG_DEPS})
-  doctest_discover_tests(${name} TEST_PREFIX "${name}: " WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS slow)
-endfunction()
-set(SEISPH_3D_TEST_SOURCES verification3d/test_3d.cpp)
-if(NOT SEISPH_DIM EQUAL 2)
-  seisph_add_test_3d(verification3d_tests SOURCES ${SEISPH_3D_TEST_SOURCES} CORE seisph-core
-    PLUGIN_DIR ${SEISPH_PLUGIN_OUTPUT_DIR} EXE $<TARGET_FILE:seisph> DEPS linear_elastic rigid_wall)
-  return()
-endif()
+# The 3D verification set (issue 16 section 2): against seisph-core-3d and the plugins' 3D
+# builds (seisph_<name>.3d.so, beside the 2D ones), and through the one seisph with 3D cases.
 if(SEISPH_BUILD_3D)
-  seisph_add_test_3d(verification3d_tests SOURCES ${SEISPH_3D_TEST_SOURCES} CORE seisph-core-3d
-    PLUGIN_DIR ${SEISPH_3D_DIR}/lib/seisph/plugins EXE ${SEISPH_3D_DIR}/bin/seisph
-    DEPS linear_elastic-3d rigid_wall-3d)
+  add_executable(verification3d_tests verification3d/test_3d.cpp $<TARGET_OBJECTS:seisph_test_main>)
+  target_link_libraries(verification3d_tests PRIVATE seisph-core-3d doctest::doctest Eigen3::Eigen)
+  target_compile_definitions(verification3d_tests PRIVATE ${SEISPH_TEST_DEFS})
+  add_dependencies(verification3d_tests linear_elastic-3d rigid_wall-3d seisph fixture_bad_api
+    fixture_throwing fixture_not_a_plugin)
+  doctest_discover_tests(verification3d_tests TEST_PREFIX "verification3d_tests: "
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1" LABELS slow)
 endif()
 
 # Plugins that misbehave on purpose, for the loader tests.
@@ -64,6 +54,15 @@ foreach(fx bad_api throwing not_a_plugin)
   set_target_properties(fixture_${fx} PROPERTIES PREFIX "" OUTPUT_NAME "seisph_${fx}"
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures BUILD_RPATH "$ORIGIN/../../lib")
 endforeach()
+# A plugin built for 3D under a 2D file name (seisph_wrong_dimension.so), for the handshake
+# test: the 2D loader must refuse it, naming both dimensions.
+if(SEISPH_BUILD_3D)
+  add_library(fixture_wrong_dimension MODULE plugins/fixtures/throwing.cpp)
+  target_link_libraries(fixture_wrong_dimension PRIVATE seisph::core-3d)
+  set_target_properties(fixture_wrong_dimension PROPERTIES PREFIX "" OUTPUT_NAME
+    "seisph_wrong_dimension" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures/wrong
+    BUILD_RPATH "$ORIGIN/../../../lib")
+endif()
 
 seisph_add_test(unit_tests LABEL fast SOURCES
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_tensor.cpp unit/test_params.cpp

@@ -40,8 +40,9 @@ int cmd_check(const std::vector<std::string>& args) {
     parse(args, opts, pos);
     Registry registry;
     registry.set_search_path({c.plugin_paths.begin(), c.plugin_paths.end()});
-    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     const Case cs = load_case(c.case_file, parse_overrides(c.sets), registry);
+    // after the case, which may send the check to the other dimension's core (and its plugins)
+    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     for (const auto& w : cs.warnings) std::cerr << "seisph: warning: " << w << "\n";
     // The particle count and memory from the lattice: a case that does not fit is refused
     // before a particle is allocated (the engine below builds them for the geometry checks).

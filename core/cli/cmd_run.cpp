@@ -246,7 +246,6 @@ int cmd_run(const std::vector<std::string>& args) {
 
     Registry registry;
     registry.set_search_path({c.plugin_paths.begin(), c.plugin_paths.end()});
-    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
 
     std::optional<Checkpoint> ck;
     fs::path dir;
@@ -270,6 +269,8 @@ int cmd_run(const std::vector<std::string>& args) {
     const Case cs = embedded ? parse_case(ck->resolved_toml, (dir / "checkpoint.bin").string(),
                                           parse_overrides(c.sets), registry)
                              : load_case(c.case_file, parse_overrides(c.sets), registry);
+    // after the case, which may send the run to the other dimension's core (and its plugins)
+    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
     for (const auto& w : cs.warnings) std::cerr << "seisph: warning: " << w << "\n";
     if (verify && cs.verification.kind == "none")
         throw InputError("--verify: case " + cs.name +

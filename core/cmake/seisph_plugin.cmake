@@ -1,12 +1,30 @@
-# seisph_add_plugin(<name> SOURCES <files...> [OUTPUT_DIRECTORY <dir>])
-# One plugin = one MODULE library named after its config name (seisph_<name>.so), which
-# seisph finds by that name on its plugin search path. In this tree the library lands where
-# the executable looks (../lib/seisph/plugins); outside it, in OUTPUT_DIRECTORY (default:
-# the build directory), to be passed with --plugin-path or SEISPH_PLUGIN_PATH.
+# seisph_add_plugin(<name> SOURCES <files...> [OUTPUT_DIRECTORY <dir>] [DIMENSIONS 2 [3]])
+# One plugin = one MODULE library per spatial dimension, named after its config name:
+# seisph_<name>.so against the 2D core (target <name>) and seisph_<name>.3d.so against the 3D
+# core (target <name>-3d), side by side; seisph finds the build of its case's dimension by that
+# name on its plugin search path. Both are built by default where the 3D core is there
+# (seisph::core-3d: in this tree with SEISPH_BUILD_3D, in an installed SDK built with it);
+# DIMENSIONS 2 (or 3) builds one only. In this tree the libraries land where the executable
+# looks (../lib/seisph/plugins); outside it, in OUTPUT_DIRECTORY (default: the build
+# directory), to be passed with --plugin-path or SEISPH_PLUGIN_PATH.
 function(seisph_add_plugin name)
-  cmake_parse_arguments(ARG "" "OUTPUT_DIRECTORY" "SOURCES" ${ARGN})
-  add_library(${name} MODULE ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE seisph::core)
+  cmake_parse_arguments(ARG "" "OUTPUT_DIRECTORY" "SOURCES;DIMENSIONS" ${ARGN})
+  set(dims ${ARG_DIMENSIONS})
+  if(NOT dims)
+    set(dims 2)
+    if(TARGET seisph::core-3d)
+      list(APPEND dims 3)
+    endif()
+  endif()
+  foreach(d IN LISTS dims)
+    if(NOT d MATCHES "^[23]$")
+      message(FATAL_ERROR "seisph_add_plugin(${name}): DIMENSIONS ${d}: 2 or 3")
+    endif()
+    if(d EQUAL 3 AND NOT TARGET seisph::core-3d)
+      message(FATAL_ERROR "seisph_add_plugin(${name}): DIMENSIONS 3, but this seisph has no 3D "
+        "core (seisph::core-3d; it was built with SEISPH_BUILD_3D=OFF)")
+    endif()
+  endforeach()
   set(out ${ARG_OUTPUT_DIRECTORY})
   if(NOT out)
     if(SEISPH_PLUGIN_OUTPUT_DIR)
@@ -15,32 +33,27 @@ function(seisph_add_plugin name)
       set(out ${CMAKE_BINARY_DIR})
     endif()
   endif()
-  set_target_properties(${name} PROPERTIES
-    PREFIX "" OUTPUT_NAME "seisph_${name}"
-    LIBRARY_OUTPUT_DIRECTORY ${out}
-    CXX_VISIBILITY_PRESET hidden
-    CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON
-    BUILD_RPATH "$ORIGIN/../.."
-    INSTALL_RPATH "$ORIGIN/../..")
-  if(SEISPH_PLUGIN_OUTPUT_DIR)  # in-tree plugins install next to the executable's lib/
-    install(TARGETS ${name} LIBRARY DESTINATION lib/seisph/plugins)
-  endif()
-  # In-tree, with the 3D instantiation on (SEISPH_BUILD_3D): the same plugin against
-  # seisph-core-3d as ${name}-3d in build/3d/lib/seisph/plugins; built by default only when the
-  # 3D tests need it (SEISPH_3D_PLUGINS), else with seisph-3d-all.
-  if(SEISPH_BUILD_3D AND TARGET seisph-core-3d)
-    if(name IN_LIST SEISPH_3D_PLUGINS)
-      add_library(${name}-3d MODULE ${ARG_SOURCES})
+  foreach(d IN LISTS dims)
+    if(d EQUAL 2)
+      set(target ${name})
+      set(core seisph::core)
+      set(file "seisph_${name}")
     else()
-      add_library(${name}-3d MODULE EXCLUDE_FROM_ALL ${ARG_SOURCES})
+      set(target ${name}-3d)
+      set(core seisph::core-3d)
+      set(file "seisph_${name}.3d")
     endif()
-    target_link_libraries(${name}-3d PRIVATE seisph-core-3d)
-    set_target_properties(${name}-3d PROPERTIES
-      PREFIX "" OUTPUT_NAME "seisph_${name}"
-      LIBRARY_OUTPUT_DIRECTORY ${SEISPH_3D_DIR}/lib/seisph/plugins
+    add_library(${target} MODULE ${ARG_SOURCES})
+    target_link_libraries(${target} PRIVATE ${core})
+    set_target_properties(${target} PROPERTIES
+      PREFIX "" OUTPUT_NAME "${file}"
+      LIBRARY_OUTPUT_DIRECTORY ${out}
       CXX_VISIBILITY_PRESET hidden
       CXX_STANDARD 20 CXX_STANDARD_REQUIRED ON
-      BUILD_RPATH "$ORIGIN/../..")
-    add_dependencies(seisph-3d-all ${name}-3d)
-  endif()
+      BUILD_RPATH "$ORIGIN/../.."
+      INSTALL_RPATH "$ORIGIN/../..")
+    if(SEISPH_PLUGIN_OUTPUT_DIR)  # in-tree plugins install next to the executable's lib/
+      install(TARGETS ${target} LIBRARY DESTINATION lib/seisph/plugins)
+    endif()
+  endforeach()
 endfunction()

@@ -142,6 +142,8 @@ bool safe_resume_change(const std::string& key, std::size_t stage_count) {
     if (starts("output.") || key == "output" || starts("post.") || key == "post" ||
         key == "case.description")
         return true;
+    // A checkpoint from before [case] dimension existed has none (2D, which its header says).
+    if (key == "case.dimension") return true;
     return stage_count > 0 && key == "stages[" + std::to_string(stage_count - 1) + "].duration";
 }
 
@@ -226,6 +228,11 @@ Checkpoint read_checkpoint(const fs::path& file) {
                                "seisph, or start it again with this one)")
                  : std::string(" (it was written by a newer seisph)")));
     const auto dim = get_raw<std::uint32_t>(buf, 12);
+    // A run of the other dimension: the command line runs --resume in that dimension's core.
+    if ((dim == 2 || dim == 3) && dim != static_cast<std::uint32_t>(kDim))
+        throw DimensionError(static_cast<int>(dim),
+                             file.string() + ": the checkpoint is of a " + std::to_string(dim) +
+                                 "D run and this seisph core is " + std::to_string(kDim) + "D");
     if (dim != static_cast<std::uint32_t>(kDim))
         bad("written by a " + std::to_string(dim) + "D build, this is " + std::to_string(kDim) +
             "D");

@@ -11,6 +11,7 @@ InputError::~InputError() = default;
 NumericalError::~NumericalError() = default;
 DomainExitError::~DomainExitError() = default;
 PluginError::~PluginError() = default;
+DimensionError::~DimensionError() = default;
 
 const char* kind_name(Kind k) {
     switch (k) {

@@ -33,14 +33,24 @@ const char* plugin_kind_name(PluginKind k) {
 
 namespace {
 constexpr const char* kPrefix = "seisph_";
-constexpr const char* kSuffix = ".so";
+// One plugin's builds: seisph_<name>.so for 2D, seisph_<name>.3d.so for 3D, side by side.
+std::string suffix_of(int dim) {
+    return dim == 2 ? ".so" : ".3d.so";
+}
+const std::string kSuffix = suffix_of(kDim);
+constexpr int kOtherDim = kDim == 2 ? 3 : 2;
 
-std::string plugin_name_of(const fs::path& file) {
+// The plugin name of a library file of dimension `dim`, "" when the file is not one.
+std::string plugin_name_of(const fs::path& file, int dim = kDim) {
     const std::string f = file.filename().string();
-    if (f.size() <= std::string(kPrefix).size() + 3 || f.rfind(kPrefix, 0) != 0 ||
-        f.substr(f.size() - 3) != kSuffix)
+    const std::string suffix = suffix_of(dim);
+    const std::size_t pre = std::string(kPrefix).size();
+    if (f.size() <= pre + suffix.size() || f.rfind(kPrefix, 0) != 0 ||
+        f.substr(f.size() - suffix.size()) != suffix)
         return "";
-    return f.substr(std::string(kPrefix).size(), f.size() - std::string(kPrefix).size() - 3);
+    std::string name = f.substr(pre, f.size() - pre - suffix.size());
+    if (dim == 2 && name.ends_with(".3d")) return "";  // seisph_<name>.3d.so is a 3D build
+    return name;
 }
 // dlopen maps a library's segments as its headers describe them: a truncated file (a copy or
 // a build cut short) maps pages past its end, and touching them is SIGBUS, not an error. So
@@ -232,6 +242,34 @@ std::vector<std::string> Registry::available() const {
     return {names.begin(), names.end()};
 }
 
+std::vector<int> Registry::dimensions(const std::string& name) const {
+    std::vector<int> dims;
+    for (int dim : {2, 3}) {
+        bool found = dim == kDim && entries_.count(name) != 0;  // loaded (or built in)
+        for (const auto& dir : path_) {
+            std::error_code ec;
+            const fs::path file = dir / (kPrefix + name + suffix_of(dim));
+            if (fs::is_regular_file(file, ec) && unsafe_library(file).empty()) found = true;
+        }
+        if (found) dims.push_back(dim);
+    }
+    return dims;
+}
+
+std::vector<std::string> Registry::available_any_dimension() const {
+    std::set<std::string> names;
+    for (const auto& n : available()) names.insert(n);
+    for (const auto& dir : path_) {
+        std::error_code ec;
+        if (!fs::is_directory(dir, ec)) continue;
+        for (const auto& f : fs::directory_iterator(dir, ec))
+            if (auto n = plugin_name_of(f.path(), kOtherDim);
+                !n.empty() && unsafe_library(f.path()).empty())
+                names.insert(n);
+    }
+    return {names.begin(), names.end()};
+}
+
 void Registry::load(const std::string& name) {
     if (entries_.count(name)) return;
     std::string skipped;
@@ -249,6 +287,21 @@ void Registry::load(const std::string& name) {
                                   " did not register a plugin named '" + name + "'");
             return;
         }
+    }
+    // Built for the other dimension only: say so, rather than "unknown".
+    for (const auto& dir : path_) {
+        const fs::path other = dir / (kPrefix + name + suffix_of(kOtherDim));
+        std::error_code ec;
+        if (fs::is_regular_file(other, ec) && unsafe_library(other).empty())
+            throw PluginError("plugin '" + name + "' offers only " + std::to_string(kOtherDim) +
+                              "D (" + other.string() + "), and this case is " +
+                              std::to_string(kDim) + "D ([case] dimension = " +
+                              std::to_string(kDim) + "): no " + kPrefix + name + kSuffix +
+                              " on the search path; build the plugin for " +
+                              std::to_string(kDim) +
+                              "D (seisph_add_plugin builds both dimensions unless told "
+                              "DIMENSIONS " +
+                              std::to_string(kOtherDim) + ")");
     }
     const auto valid = available();
     std::string msg = "unknown plugin '" + name + "'";
@@ -283,6 +336,22 @@ void Registry::load_library(const fs::path& file) {
                           " was built for plugin API version " + std::to_string(version) +
                           ", this seisph provides version " + std::to_string(kPluginApiVersion) +
                           "; rebuild the plugin against this seisph");
+    // The dimension and the data layout it was built with must be this core's: a plugin of
+    // the other dimension reads and writes its arrays with the other sizes.
+    if (!lib->has("seisph_plugin_dimension") || !lib->has("seisph_plugin_layout"))
+        throw PluginError("plugin library " + canonical.string() +
+                          " does not say its dimension (no seisph_plugin_dimension and "
+                          "seisph_plugin_layout); rebuild the plugin against this seisph");
+    const int dim = lib->get<int()>("seisph_plugin_dimension")();
+    const std::string layout = lib->get<const char*()>("seisph_plugin_layout")();
+    const std::string own_layout = plugin_layout();
+    if (dim != kDim || layout != own_layout)
+        throw PluginError("plugin library " + canonical.string() + " was built for " +
+                          std::to_string(dim) + "D (layout " + layout + "), and this core is " +
+                          std::to_string(kDim) + "D (layout " + own_layout + "); a " +
+                          std::to_string(kDim) + "D case loads seisph_<name>" + kSuffix +
+                          " built against the " + std::to_string(kDim) +
+                          "D core (seisph_add_plugin builds both)");
     Loading loading{lib, canonical, {}};
     loading_ = &loading;
     try {

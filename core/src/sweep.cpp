@@ -1499,6 +1499,8 @@ SuiteEval evaluate_suite(Study& s, Registry& registry, const fs::path& study_fil
             Case cs;
             try {
                 cs = parse_case(text, s.base.string(), c.overrides, registry);
+            } catch (const DimensionError&) {
+                throw;  // the study runs in its base case's dimension
             } catch (const InputError& e) {
                 throw InputError(study_file.string() + ": case " + c.name + " (" + s.base.string() +
                                  " with the study's overrides): " + e.what());
@@ -1964,6 +1966,8 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
     for (const auto& c : s.cases) {
         try {
             cases.push_back(parse_case(read_text(s.base), s.base.string(), c.overrides, registry));
+        } catch (const DimensionError&) {
+            throw;  // the study runs in its base case's dimension
         } catch (const InputError& e) {
             throw InputError(opt.study_file.string() + ": case " + c.name + " (" + s.base.string() +
                              " with the study's overrides): " + e.what());

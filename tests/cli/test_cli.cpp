@@ -198,6 +198,32 @@ TEST_CASE("plugins --describe prints the declared parameters") {
     CHECK(all.output.find("\"rigid_wall\"") != std::string::npos);
 }
 
+// Issue 16 section 2: one seisph for 2D and 3D. `plugins` says which dimensions each plugin is
+// built for, --dimension 3 describes the 3D builds; [case] dimension takes 2 or 3 only.
+TEST_CASE("plugins lists the dimensions of each plugin, and case.dimension is 2 or 3") {
+    const Result all = seisph_cli("plugins");
+    INFO(all.output);
+    CHECK(all.code == 0);
+    CHECK(all.output.find("linear_elastic  [constitutive]  (2D, 3D)  ") != std::string::npos);
+    CHECK(all.output.find("free_field  [boundary]  (2D, 3D)  ") != std::string::npos);
+    const Result json = seisph_cli("plugins --json");
+    CHECK(json.output.find("\"dimensions\"") != std::string::npos);
+    const Result d3 = seisph_cli("plugins --dimension 3 --describe linear_elastic");
+    INFO(d3.output);
+    CHECK(d3.code == 0);
+    CHECK(d3.output.find("seisph_linear_elastic.3d.so") != std::string::npos);
+    CHECK(d3.output.find("young_modulus") != std::string::npos);
+    CHECK(seisph_cli("plugins --dimension 4").code == 2);
+    const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
+    const Result bad = seisph_cli("check " + tiny + " --set case.dimension=4");
+    INFO(bad.output);
+    CHECK(bad.code == 2);
+    CHECK(bad.output.find("case.dimension") != std::string::npos);
+    const Result two = seisph_cli("check " + tiny);
+    CHECK(two.code == 0);
+    CHECK(two.output.find("dimension = 2") != std::string::npos);
+}
+
 TEST_CASE("a run writes every output of DESIGN.md section 5, and resolved.toml re-runs as is") {
     const fs::path out = test::temp_dir("tiny") / "run";
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();

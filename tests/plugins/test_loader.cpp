@@ -1,7 +1,9 @@
-// The plugin loader: load, describe, wrong API version refused, unknown plugin refused with
-// the list, a plugin's exception caught, a non-plugin library refused.
+// The plugin loader: load, describe, wrong API version refused, a plugin of the other dimension
+// refused, unknown plugin refused with the list, a plugin's exception caught, a non-plugin
+// library refused.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -68,6 +70,47 @@ TEST_CASE("wrong API version: refused, naming both versions") {
     const std::string msg = error_of([&] { r.load("bad_api"); });
     CHECK(msg.find("API version " + std::to_string(kPluginApiVersion + 41)) != std::string::npos);
     CHECK(msg.find("provides version " + std::to_string(kPluginApiVersion)) != std::string::npos);
+}
+
+// Issue 16 section 2: the handshake carries the dimension and the data layout. A library built
+// against the 3D core under a 2D name (seisph_<name>.so) is refused before it registers,
+// naming both dimensions and layouts; a plugin built for 3D only says so to a 2D case.
+TEST_CASE("a plugin built for the other dimension is refused, naming both dimensions") {
+    const std::filesystem::path wrong =
+        std::filesystem::path(SEISPH_FIXTURE_DIR) / "wrong" / "seisph_wrong_dimension.so";
+    REQUIRE(std::filesystem::exists(wrong));
+    Registry r;
+    r.set_search_path({wrong.parent_path()});
+    const std::string msg = error_of([&] { r.load("wrong_dimension"); });
+    INFO(msg);
+    CHECK(msg.find(wrong.string()) != std::string::npos);
+    CHECK(msg.find("was built for 3D (layout 3D: Vec 24 B, 6 stress components") !=
+          std::string::npos);
+    CHECK(msg.find("this core is 2D (layout 2D: Vec 16 B, 4 stress components") !=
+          std::string::npos);
+    CHECK(!r.has("throwing"));  // it did not register
+}
+
+TEST_CASE("a plugin that offers only 3D: a 2D case is told so, not 'unknown plugin'") {
+    namespace fs = std::filesystem;
+    const fs::path dir = test::temp_dir("only3d");
+    fs::copy_file(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.3d.so",
+                  dir / "seisph_only3d.3d.so", fs::copy_options::overwrite_existing);
+    Registry r;
+    r.set_search_path({dir});
+    const std::string msg = error_of([&] { r.load("only3d"); });
+    INFO(msg);
+    CHECK(msg.find("plugin 'only3d' offers only 3D (" + (dir / "seisph_only3d.3d.so").string()) !=
+          std::string::npos);
+    CHECK(msg.find("this case is 2D ([case] dimension = 2)") != std::string::npos);
+    CHECK(r.dimensions("only3d") == std::vector<int>{3});
+    CHECK(r.dimensions("linear_elastic") == std::vector<int>{2, 3});
+    // the 3D file is not taken for a 2D plugin named "only3d.3d"
+    const auto names = r.available();
+    CHECK(std::find(names.begin(), names.end(), "only3d.3d") == names.end());
+    CHECK(std::find(names.begin(), names.end(), "only3d") == names.end());
+    const auto any = r.available_any_dimension();
+    CHECK(std::find(any.begin(), any.end(), "only3d") != any.end());
 }
 
 TEST_CASE("a plugin whose factory throws: the exception is caught and named") {

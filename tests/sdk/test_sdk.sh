@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The plugin SDK as someone outside this repository uses it: install seisph, build
-# share/examples/plugin against the installed package, load it with --plugin-path, run a case:
-# the constitutive plugin `tresca` and the boundary plugin `gate` (a lifting retaining plate).
+# share/examples/plugin against the installed package for 2D and 3D, load it with --plugin-path,
+# run a case in each dimension: the constitutive plugin `tresca` (2D and 3D) and the boundary
+# plugin `gate` (a lifting retaining plate, 2D).
 set -euo pipefail
 build="$1"; source="$2"
 work="$build/sdk-test"
@@ -12,17 +13,47 @@ cmake -S "$source/share/examples/plugin" -B "$work/plugin" -DCMAKE_PREFIX_PATH="
   -DCMAKE_CXX_FLAGS="-Wall -Wextra" > "$work.configure.log" 2>&1 || { cat "$work.configure.log"; exit 1; }
 cmake --build "$work/plugin" -j1 > "$work.build.log" 2>&1 || { cat "$work.build.log"; exit 1; }
 if grep -q "warning:" "$work.build.log"; then cat "$work.build.log"; exit 1; fi
-test -f "$work/plugin/seisph_tresca.so"
-test -f "$work/plugin/seisph_gate.so"
+# seisph_add_plugin builds each plugin for both dimensions: seisph_<name>.so and .3d.so
+for f in seisph_tresca.so seisph_gate.so seisph_tresca.3d.so seisph_gate.3d.so; do
+  test -f "$work/plugin/$f" || { echo "seisph_add_plugin did not build $f"; ls "$work/plugin"; exit 1; }
+done
 seisph="$work/prefix/bin/seisph"
-# the installed executable finds its own plugins and the new one through --plugin-path
+# the installed executable finds its own plugins and the new one through --plugin-path, and
+# says which dimensions each is built for
 "$seisph" plugins --plugin-path "$work/plugin" | tee "$work.plugins.txt"
-grep -q "^tresca " "$work.plugins.txt"
-grep -q "^linear_elastic " "$work.plugins.txt"
-grep -q "^gate " "$work.plugins.txt"
+grep -q "^tresca  \[constitutive\]  (2D, 3D) " "$work.plugins.txt"
+grep -q "^linear_elastic  \[constitutive\]  (2D, 3D) " "$work.plugins.txt"
+grep -q "^gate  \[boundary\]  (2D, 3D) " "$work.plugins.txt"
 OMP_NUM_THREADS=1 "$seisph" run "$source/share/examples/plugin/case.toml" --plugin-path "$work/plugin" --out "$work/run" --quiet
 grep -q '"status": "ok"' "$work/run/summary.json"
 grep -q '"tresca"' "$work/run/summary.json"
+# the same executable runs the 3D case ([case] dimension = 3) with the plugin's 3D build
+OMP_NUM_THREADS=1 "$seisph" run "$source/share/examples/plugin/case_3d.toml" --plugin-path "$work/plugin" --out "$work/run3d" --quiet
+grep -q '"status": "ok"' "$work/run3d/summary.json"
+grep -q '"tresca"' "$work/run3d/summary.json"
+head -1 "$work/run3d/particles/final.csv" | grep -q "^id,kind,material,x,y,z," \
+  || { echo "the 3D run did not write 3D particles"; exit 1; }
+# a plugin built for 2D only: a 3D case asking for it is refused (exit 2), saying so
+mkdir -p "$work/only2d"
+cp "$work/plugin/seisph_tresca.so" "$work/only2d/"
+set +e
+out=$("$seisph" run "$source/share/examples/plugin/case_3d.toml" --plugin-path "$work/only2d" --out "$work/run3d-2" --quiet 2>&1); code=$?
+set -e
+echo "$out"
+test "$code" -eq 2
+echo "$out" | grep -q "plugin 'tresca' offers only 2D"
+# DIMENSIONS 2: the SDK builds the 2D library only
+cat > "$work/only2d.cmake" <<EOF2
+cmake_minimum_required(VERSION 3.20)
+project(only2d LANGUAGES CXX)
+find_package(seisph REQUIRED)
+seisph_add_plugin(tresca SOURCES $source/share/examples/plugin/tresca.cpp DIMENSIONS 2)
+EOF2
+mkdir -p "$work/only2d-src" && cp "$work/only2d.cmake" "$work/only2d-src/CMakeLists.txt"
+cmake -S "$work/only2d-src" -B "$work/only2d-build" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work.only2d.log" 2>&1 \
+  && cmake --build "$work/only2d-build" -j1 >> "$work.only2d.log" 2>&1 || { cat "$work.only2d.log"; exit 1; }
+test -f "$work/only2d-build/seisph_tresca.so"
+test ! -e "$work/only2d-build/seisph_tresca.3d.so"
 # without the path the plugin is not found, and the error names the valid ones
 set +e
 out=$("$seisph" run "$source/share/examples/plugin/case.toml" --out "$work/run2" --quiet 2>&1); code=$?
@@ -32,7 +63,7 @@ echo "$out" | grep -q "unknown plugin 'tresca'"
 
 # ---- the boundary plugin: its parameters are described, and the gate holds, then lets go
 "$seisph" plugins --plugin-path "$work/plugin" --describe gate | tee "$work.gate.txt"
-grep -q "^gate  \[boundary\]" "$work.gate.txt"
+grep -q "^gate  \[boundary\]  (2D, 3D) " "$work.gate.txt"
 for p in x y_min y_max side lift_speed lift_start layers slip; do
   grep -q "^  $p (" "$work.gate.txt" || { echo "gate: parameter '$p' not described"; exit 1; }
 done

@@ -1,8 +1,8 @@
-// Issue 16 section 2: the 3D instantiation (SEISPH_DIM=3) against closed forms, the list of the
+// Issue 16 section 2: the 3D core (seisph-core-3d, SEISPH_DIM=3) against closed forms, the list of the
 // issue: a geostatic block (sigma_v = rho g (H - z), sigma_h = K0 sigma_v, interior within 2 %)
-// and the P- and S-wave speeds within 2 %. Built into the 3D test set only (tests/CMakeLists.txt:
-// the top-level build adds it as verification3d_tests against seisph-core-3d; a build with
-// -DSEISPH_DIM=3 builds it alone). z is vertical in 3D.
+// and the P- and S-wave speeds within 2 %; and the one seisph running a 3D case, the 3D loader
+// refusing 2D-only plugins. Built as verification3d_tests (tests/CMakeLists.txt, with
+// SEISPH_BUILD_3D). z is vertical in 3D.
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -11,13 +11,15 @@
 
 #include "../verification/run_case.hpp"
 #include "seisph/geometry.hpp"
+#include "seisph/errors.hpp"
 #include "seisph/kernel.hpp"
+#include "seisph/registry.hpp"
 #include "seisph/sph_terms.hpp"
 #include "seisph/wall.hpp"
 
 using namespace seisph;
 
-static_assert(kDim == 3, "the 3D verification set is built with SEISPH_DIM=3");
+static_assert(kDim == 3, "the 3D verification set is built against seisph-core-3d");
 
 TEST_CASE(
     "3D geostatic block initialised with K0 stays in the K0 state within 2 % (interior), 5 % at "
@@ -160,4 +162,65 @@ TEST_CASE("3D MLS correction reproduces a linear field on a jittered cloud, also
     double b0[4] = {};
     CHECK_FALSE(sph::mls_linear_correction(A0, b0));
     CHECK(b0[0] == 1.0);
+}
+
+// ---- one seisph for both dimensions (issue 16 section 2)
+
+// The executable of the 2D suites runs a 3D case ([case] dimension = 3) with the plugins' 3D
+// builds, and checks one; a 2D case is refused by the 3D core (the command line would run it in
+// the 2D one).
+TEST_CASE("the one seisph runs and checks a 3D case, and the 3D core refuses a 2D case") {
+    const std::string geo = (test::source_dir() / "configs/verification/3d/geostatic.toml").string();
+    const auto out = test::temp_dir("cli-3d") / "run";
+    // stopped after 5 steps (as by SIGINT), then resumed: --resume takes the dimension from the
+    // run's resolved case
+    const auto stop = test::seisph_cli("run " + geo +
+                                       " --quiet --threads 1 --set stages[0].duration=0.004 --out " +
+                                       out.string() + " --stop-after-steps 5");
+    INFO(stop.output);
+    CHECK(stop.code == 130);
+    CHECK(test::read_file(out / "resolved.toml").find("dimension = 3") != std::string::npos);
+    const auto r = test::seisph_cli("run --resume " + out.string() + " --quiet --threads 1");
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    CHECK(test::read_file(out / "summary.json").find("\"status\": \"ok\"") != std::string::npos);
+    const std::string csv = test::read_file(out / "particles" / "final.csv");
+    CHECK(csv.rfind("id,kind,material,x,y,z,", 0) == 0);
+    const auto c = test::seisph_cli("check " + geo);
+    CHECK(c.code == 0);
+    CHECK(c.output.find("dimension = 3") != std::string::npos);
+    CHECK(c.output.find("# case is valid") != std::string::npos);
+
+    Registry reg;
+    test::use_build_plugins(reg);
+    try {
+        load_case(test::source_dir() / "configs/verification/geostatic.toml", {}, reg);
+        FAIL("a 2D case was read by the 3D core");
+    } catch (const DimensionError& e) {
+        CHECK(e.wanted() == 2);
+        CHECK(std::string(e.what()).find("the case is 2D and this seisph core is 3D") !=
+              std::string::npos);
+    }
+}
+
+TEST_CASE("the 3D loader: a plugin that offers only 2D says so, and seisph run exits 2") {
+    Registry reg;
+    reg.set_search_path({SEISPH_FIXTURE_DIR});  // the fixtures are built for 2D only
+    std::string msg;
+    try {
+        reg.load("throwing");
+    } catch (const PluginError& e) {
+        msg = e.what();
+    }
+    INFO(msg);
+    CHECK(msg.find("plugin 'throwing' offers only 2D (") != std::string::npos);
+    CHECK(msg.find("this case is 3D ([case] dimension = 3)") != std::string::npos);
+    CHECK(msg.find("seisph_throwing.3d.so") != std::string::npos);
+    // through the command line: the 3D case names a model only built for 2D
+    const std::string geo = (test::source_dir() / "configs/verification/3d/geostatic.toml").string();
+    const auto r = test::seisph_cli("check " + geo + " --plugin-path " + SEISPH_FIXTURE_DIR +
+                                    " --set materials.soil.model=throwing");
+    INFO(r.output);
+    CHECK(r.code == 2);
+    CHECK(r.output.find("plugin 'throwing' offers only 2D") != std::string::npos);
 }

@@ -44,6 +44,19 @@ class SEISPH_CORE_API PluginError : public InputError {
     ~PluginError() override;
 };
 
+/// The case asks for the other spatial dimension than this core's ([case] dimension = 3 read by
+/// the 2D core, or 2 by the 3D one). An InputError (exit 2) where nothing else catches it; the
+/// command line catches it and runs the command again in the case's dimension (core/cli).
+class SEISPH_CORE_API DimensionError : public InputError {
+  public:
+    DimensionError(int wanted, const std::string& what) : InputError(what), wanted_(wanted) {}
+    ~DimensionError() override;
+    int wanted() const { return wanted_; }
+
+  private:
+    int wanted_;
+};
+
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitOther = 1;
 inline constexpr int kExitBadInput = 2;

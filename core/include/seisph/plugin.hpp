@@ -2,8 +2,12 @@
 //
 // A plugin is one shared library that exports
 //   int  seisph_plugin_api_version();          // must equal kPluginApiVersion
+//   int  seisph_plugin_dimension();            // kDim it was built for: 2 or 3
+//   const char* seisph_plugin_layout();        // plugin_layout() it was built with
 //   void seisph_register_plugin(Registry&);    // adds its factories to *this* registry
-// (write SEISPH_PLUGIN(registry) { ... } to get both). Objects a plugin creates keep their
+// (write SEISPH_PLUGIN(registry) { ... } to get all four). The same sources are built once per
+// dimension (seisph_add_plugin): seisph_<name>.so for 2D, seisph_<name>.3d.so for 3D; the
+// loader refuses a library whose dimension or layout is not its core's, naming both. Objects a plugin creates keep their
 // library loaded. Calls cross the library boundary once per batch of particles or once per
 // step, never per particle; only core types cross it.
 //
@@ -29,7 +33,7 @@
 
 namespace seisph {
 
-inline constexpr int kPluginApiVersion = 7;
+inline constexpr int kPluginApiVersion = 8;
 
 class Registry;
 
@@ -297,10 +301,29 @@ class Boundary {
 std::size_t add_boundary_particle(ParticleStore& store, Kind kind, std::uint16_t group,
                                   const Vec& x, double density, double dx);
 
+/// The data layout a plugin and the core must share, as text: the dimension, the vector and
+/// stress sizes and the sizes of the structs that cross the library boundary. A plugin exports
+/// the text it was compiled with (seisph_plugin_layout); the loader compares it with its own.
+inline std::string plugin_layout() {
+    return std::to_string(kDim) + "D: Vec " + std::to_string(sizeof(Vec)) + " B, " +
+        std::to_string(kStressComponents) + " stress components, StressBatch " +
+        std::to_string(sizeof(StressBatch)) + " B, BoundaryStep " +
+        std::to_string(sizeof(BoundaryStep)) + " B, BodyInfo " + std::to_string(sizeof(BodyInfo)) +
+        " B, SceneInfo " + std::to_string(sizeof(SceneInfo)) + " B, BaseMotion " +
+        std::to_string(sizeof(BaseMotion)) + " B";
+}
+
 }  // namespace seisph
 
-#define SEISPH_PLUGIN(registry_arg)                            \
-    extern "C" SEISPH_EXPORT int seisph_plugin_api_version() { \
-        return seisph::kPluginApiVersion;                      \
-    }                                                          \
+#define SEISPH_PLUGIN(registry_arg)                                \
+    extern "C" SEISPH_EXPORT int seisph_plugin_api_version() {     \
+        return seisph::kPluginApiVersion;                          \
+    }                                                              \
+    extern "C" SEISPH_EXPORT int seisph_plugin_dimension() {       \
+        return seisph::kDim;                                       \
+    }                                                              \
+    extern "C" SEISPH_EXPORT const char* seisph_plugin_layout() {  \
+        static const std::string layout = seisph::plugin_layout(); \
+        return layout.c_str();                                     \
+    }                                                              \
     extern "C" SEISPH_EXPORT void seisph_register_plugin(seisph::Registry& registry_arg)

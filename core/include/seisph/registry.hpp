@@ -1,5 +1,5 @@
-// Plugin registry: one per engine (no process-global list). It finds plugin libraries by
-// name on a search path, loads them with Boost.DLL, checks their API version, and creates
+// Plugin registry: one per engine (no process-global list). It finds plugin libraries of its
+// core's dimension (kDim) by name on a search path, loads them with Boost.DLL, checks their API version, and creates
 // objects that keep their library loaded for as long as they live.
 #pragma once
 
@@ -48,8 +48,13 @@ class Registry {
     const std::vector<std::filesystem::path>& search_path() const { return path_; }
     /// Directories left out of the search path, and why (e.g. writable by other users).
     const std::vector<std::string>& warnings() const { return warnings_; }
-    /// Names of all plugin libraries on the search path (seisph_<name>.so), without loading.
+    /// Names of all plugin libraries of this core's dimension on the search path
+    /// (seisph_<name>.so in 2D, seisph_<name>.3d.so in 3D), without loading.
     std::vector<std::string> available() const;
+    /// The names of plugins built for either dimension on the search path.
+    std::vector<std::string> available_any_dimension() const;
+    /// The dimensions (2, 3) that plugin `name` is built for on the search path, by its files.
+    std::vector<int> dimensions(const std::string& name) const;
     /// Load the library of plugin `name` from the search path (no-op when loaded).
     /// Throws PluginError naming the valid plugins when there is none.
     void load(const std::string& name);

@@ -2,6 +2,9 @@
 #   cmake -S . -B build -DCMAKE_PREFIX_PATH=/path/to/seisph/install
 #   cmake --build build
 #   seisph run case.toml --plugin-path build
+#   seisph run case_3d.toml --plugin-path build      # the same plugin's 3D build
+# seisph_add_plugin builds each plugin for 2D (seisph_<name>.so) and, where the installed seisph
+# has the 3D core, for 3D (seisph_<name>.3d.so); DIMENSIONS 2 builds the 2D one only.
 cmake_minimum_required(VERSION 3.20)
 project(seisph_example_plugin LANGUAGES CXX)
 if(NOT CMAKE_BUILD_TYPE)

@@ -1,4 +1,7 @@
-// seisph command line: dispatches to the commands registered by cmd_*.cpp (DESIGN.md section 4).
+// seisph command line of one dimension: dispatches to the commands registered by cmd_*.cpp
+// (DESIGN.md section 4). Built once per dimension into libseisph-cli.so (2D) and
+// libseisph-cli-3d.so (3D), each against the core of its dimension; the seisph executable
+// (front/seisph.cpp) loads the one a command needs and calls seisph_cli_main.
 #include <algorithm>
 #include <csignal>
 #include <iostream>
@@ -13,7 +16,14 @@
 
 using namespace seisph;
 
-int main(int argc, char** argv) {
+/// Runs the command line in argv. A command that meets a case of the other dimension (the core
+/// throws DimensionError before anything is written) returns at once with *wanted set to that
+/// dimension, printing nothing, when `may_switch`: the executable runs the command again in
+/// that dimension. Otherwise (a process restarted for the other dimension already) it is an
+/// input error like any other.
+extern "C" __attribute__((visibility("default"))) int seisph_cli_main(int argc, char** argv,
+                                                                      int may_switch, int* wanted) {
+    *wanted = 0;
     // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported with the file's
     // name, instead of killing the process with SIGXFSZ half way through a file.
     std::signal(SIGXFSZ, SIG_IGN);
@@ -45,6 +55,13 @@ int main(int argc, char** argv) {
         if (auto near = nearest_name(cmd, names); !near.empty())
             msg += " (did you mean '" + near + "'?)";
         throw InputError(msg + "\n" + cli::usage());
+    } catch (const DimensionError& e) {
+        if (may_switch) {
+            *wanted = e.wanted();
+            return kExitBadInput;
+        }
+        std::cerr << "seisph: error: " << e.what() << "\n";
+        return kExitBadInput;
     } catch (const InputError& e) {
         std::cerr << "seisph: error: " << e.what() << "\n";
         return kExitBadInput;
