@@ -122,8 +122,9 @@ int cmd_plugins(const std::vector<std::string>& args) {
         }
     }
     for (const auto& n : other_only)
-        std::cout << n << "  (" << dims_text(registry.dimensions(n)) << " only: seisph plugins --dimension "
-                  << (kDim == 2 ? 3 : 2) << " describes it)\n";
+        std::cout << n << "  (" << dims_text(registry.dimensions(n))
+                  << " only: seisph plugins --dimension " << (kDim == 2 ? 3 : 2)
+                  << " describes it)\n";
     return kExitOk;
 }
 

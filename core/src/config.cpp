@@ -306,15 +306,14 @@ Case parse_case(const std::string& text, const std::string& source,
         auto r = top.table("case");
         // The spatial dimension first: a case for the other dimension is not read further by
         // this core (the command line runs it in the core of its dimension).
-        const auto dim = r.integer(int_param("dimension", 2,
-                                             "spatial dimension: 2 (plane strain) or 3")
-                                       .range(2, 3));
+        const auto dim = r.integer(
+            int_param("dimension", 2, "spatial dimension: 2 (plane strain) or 3").range(2, 3));
         if (dim != kDim)
-            throw DimensionError(
-                static_cast<int>(dim),
-                source + ": case.dimension = " + std::to_string(dim) + ": the case is " +
-                    std::to_string(dim) + "D and this seisph core is " + std::to_string(kDim) +
-                    "D (seisph runs a case in the core of its [case] dimension)");
+            throw DimensionError(static_cast<int>(dim),
+                                 source + ": case.dimension = " + std::to_string(dim) +
+                                     ": the case is " + std::to_string(dim) +
+                                     "D and this seisph core is " + std::to_string(kDim) +
+                                     "D (seisph runs a case in the core of its [case] dimension)");
         std::string stem = std::filesystem::path(source).stem().string();
         c.name = r.string(string_param("name", stem.empty() ? "case" : stem, {}, "case name"));
         // The name is the default output folder runs/<name>: it must stay one folder inside runs/.

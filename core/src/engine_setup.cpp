@@ -323,7 +323,8 @@ void Engine::setup_stabilisation() {
     second_order_ = case_.momentum_correction && case_.second_order_correction;
     if (kDim == 3 && second_order_)
         throw InputError(
-            "discretisation.second_order_correction is written for 2D only; this is a 3D build");
+            "discretisation.second_order_correction is written for 2D only; this case is 3D "
+            "([case] dimension = 3)");
 }
 
 void Engine::generate_particles() {

@@ -293,15 +293,14 @@ void Registry::load(const std::string& name) {
         const fs::path other = dir / (kPrefix + name + suffix_of(kOtherDim));
         std::error_code ec;
         if (fs::is_regular_file(other, ec) && unsafe_library(other).empty())
-            throw PluginError("plugin '" + name + "' offers only " + std::to_string(kOtherDim) +
-                              "D (" + other.string() + "), and this case is " +
-                              std::to_string(kDim) + "D ([case] dimension = " +
-                              std::to_string(kDim) + "): no " + kPrefix + name + kSuffix +
-                              " on the search path; build the plugin for " +
-                              std::to_string(kDim) +
-                              "D (seisph_add_plugin builds both dimensions unless told "
-                              "DIMENSIONS " +
-                              std::to_string(kOtherDim) + ")");
+            throw PluginError(
+                "plugin '" + name + "' offers only " + std::to_string(kOtherDim) + "D (" +
+                other.string() + "), and this case is " + std::to_string(kDim) +
+                "D ([case] dimension = " + std::to_string(kDim) + "): no " + kPrefix + name +
+                kSuffix + " on the search path; build the plugin for " + std::to_string(kDim) +
+                "D (seisph_add_plugin builds both dimensions unless told "
+                "DIMENSIONS " +
+                std::to_string(kOtherDim) + ")");
     }
     const auto valid = available();
     std::string msg = "unknown plugin '" + name + "'";

@@ -201,18 +201,33 @@ TEST_CASE("plugins --describe prints the declared parameters") {
 // Issue 16 section 2: one seisph for 2D and 3D. `plugins` says which dimensions each plugin is
 // built for, --dimension 3 describes the 3D builds; [case] dimension takes 2 or 3 only.
 TEST_CASE("plugins lists the dimensions of each plugin, and case.dimension is 2 or 3") {
+    // a build with -DSEISPH_BUILD_3D=OFF has no 3D builds: then a 3D case is refused
+    const bool have_3d = fs::exists(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.3d.so");
     const Result all = seisph_cli("plugins");
     INFO(all.output);
     CHECK(all.code == 0);
-    CHECK(all.output.find("linear_elastic  [constitutive]  (2D, 3D)  ") != std::string::npos);
-    CHECK(all.output.find("free_field  [boundary]  (2D, 3D)  ") != std::string::npos);
+    const std::string dims = have_3d ? "(2D, 3D)" : "(2D)";
+    CHECK(all.output.find("linear_elastic  [constitutive]  " + dims + "  ") != std::string::npos);
+    CHECK(all.output.find("free_field  [boundary]  " + dims + "  ") != std::string::npos);
     const Result json = seisph_cli("plugins --json");
     CHECK(json.output.find("\"dimensions\"") != std::string::npos);
     const Result d3 = seisph_cli("plugins --dimension 3 --describe linear_elastic");
     INFO(d3.output);
-    CHECK(d3.code == 0);
-    CHECK(d3.output.find("seisph_linear_elastic.3d.so") != std::string::npos);
-    CHECK(d3.output.find("young_modulus") != std::string::npos);
+    if (have_3d) {
+        CHECK(d3.code == 0);
+        CHECK(d3.output.find("seisph_linear_elastic.3d.so") != std::string::npos);
+        CHECK(d3.output.find("young_modulus") != std::string::npos);
+    } else {
+        CHECK(d3.code == 2);
+        CHECK(d3.output.find("this seisph was built without 3D") != std::string::npos);
+        const Result c3 = seisph_cli(
+            "check " + (test::source_dir() / "configs/verification/3d/geostatic.toml").string());
+        INFO(c3.output);
+        CHECK(c3.code == 2);
+        CHECK(c3.output.find("3D was asked for (a case with [case] dimension = 3") !=
+              std::string::npos);
+        CHECK(c3.output.find("this seisph was built without 3D") != std::string::npos);
+    }
     CHECK(seisph_cli("plugins --dimension 4").code == 2);
     const std::string tiny = (test::source_dir() / "tests/data/tiny.toml").string();
     const Result bad = seisph_cli("check " + tiny + " --set case.dimension=4");

@@ -78,6 +78,10 @@ TEST_CASE("wrong API version: refused, naming both versions") {
 TEST_CASE("a plugin built for the other dimension is refused, naming both dimensions") {
     const std::filesystem::path wrong =
         std::filesystem::path(SEISPH_FIXTURE_DIR) / "wrong" / "seisph_wrong_dimension.so";
+    if (!std::filesystem::exists(SEISPH_PLUGIN_DIR "/seisph_linear_elastic.3d.so")) {
+        MESSAGE("built without 3D (SEISPH_BUILD_3D=OFF): nothing to refuse");
+        return;
+    }
     REQUIRE(std::filesystem::exists(wrong));
     Registry r;
     r.set_search_path({wrong.parent_path()});
@@ -94,6 +98,10 @@ TEST_CASE("a plugin built for the other dimension is refused, naming both dimens
 TEST_CASE("a plugin that offers only 3D: a 2D case is told so, not 'unknown plugin'") {
     namespace fs = std::filesystem;
     const fs::path dir = test::temp_dir("only3d");
+    if (!fs::exists(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.3d.so")) {
+        MESSAGE("built without 3D (SEISPH_BUILD_3D=OFF): no 3D library to copy");
+        return;
+    }
     fs::copy_file(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.3d.so",
                   dir / "seisph_only3d.3d.so", fs::copy_options::overwrite_existing);
     Registry r;

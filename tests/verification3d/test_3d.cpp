@@ -1,5 +1,5 @@
-// Issue 16 section 2: the 3D core (seisph-core-3d, SEISPH_DIM=3) against closed forms, the list of the
-// issue: a geostatic block (sigma_v = rho g (H - z), sigma_h = K0 sigma_v, interior within 2 %)
+// Issue 16 section 2: the 3D core (seisph-core-3d, SEISPH_DIM=3) against closed forms, the list of
+// the issue: a geostatic block (sigma_v = rho g (H - z), sigma_h = K0 sigma_v, interior within 2 %)
 // and the P- and S-wave speeds within 2 %; and the one seisph running a 3D case, the 3D loader
 // refusing 2D-only plugins. Built as verification3d_tests (tests/CMakeLists.txt, with
 // SEISPH_BUILD_3D). z is vertical in 3D.
@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "../verification/run_case.hpp"
-#include "seisph/geometry.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/geometry.hpp"
 #include "seisph/kernel.hpp"
 #include "seisph/registry.hpp"
 #include "seisph/sph_terms.hpp"
@@ -170,13 +170,14 @@ TEST_CASE("3D MLS correction reproduces a linear field on a jittered cloud, also
 // builds, and checks one; a 2D case is refused by the 3D core (the command line would run it in
 // the 2D one).
 TEST_CASE("the one seisph runs and checks a 3D case, and the 3D core refuses a 2D case") {
-    const std::string geo = (test::source_dir() / "configs/verification/3d/geostatic.toml").string();
+    const std::string geo =
+        (test::source_dir() / "configs/verification/3d/geostatic.toml").string();
     const auto out = test::temp_dir("cli-3d") / "run";
     // stopped after 5 steps (as by SIGINT), then resumed: --resume takes the dimension from the
     // run's resolved case
-    const auto stop = test::seisph_cli("run " + geo +
-                                       " --quiet --threads 1 --set stages[0].duration=0.004 --out " +
-                                       out.string() + " --stop-after-steps 5");
+    const auto stop = test::seisph_cli(
+        "run " + geo + " --quiet --threads 1 --set stages[0].duration=0.004 --out " + out.string() +
+        " --stop-after-steps 5");
     INFO(stop.output);
     CHECK(stop.code == 130);
     CHECK(test::read_file(out / "resolved.toml").find("dimension = 3") != std::string::npos);
@@ -217,10 +218,35 @@ TEST_CASE("the 3D loader: a plugin that offers only 2D says so, and seisph run e
     CHECK(msg.find("this case is 3D ([case] dimension = 3)") != std::string::npos);
     CHECK(msg.find("seisph_throwing.3d.so") != std::string::npos);
     // through the command line: the 3D case names a model only built for 2D
-    const std::string geo = (test::source_dir() / "configs/verification/3d/geostatic.toml").string();
+    const std::string geo =
+        (test::source_dir() / "configs/verification/3d/geostatic.toml").string();
     const auto r = test::seisph_cli("check " + geo + " --plugin-path " + SEISPH_FIXTURE_DIR +
                                     " --set materials.soil.model=throwing");
     INFO(r.output);
     CHECK(r.code == 2);
     CHECK(r.output.find("plugin 'throwing' offers only 2D") != std::string::npos);
+}
+
+// What is written for 2D only refuses a 3D case through the one seisph, exit 2, saying why.
+TEST_CASE("free_field, second_order_correction and seisph post refuse a 3D case with exit 2") {
+    const std::string geo =
+        (test::source_dir() / "configs/verification/3d/geostatic.toml").string();
+    const auto ff = test::seisph_cli("check " + geo + " --set 'boundaries.ff.type=\"free_field\"'");
+    INFO(ff.output);
+    CHECK(ff.code == 2);
+    CHECK(ff.output.find("free_field supports 2D only; this case is 3D") != std::string::npos);
+    const auto so =
+        test::seisph_cli("check " + geo + " --set discretisation.second_order_correction=true");
+    INFO(so.output);
+    CHECK(so.code == 2);
+    CHECK(so.output.find("second_order_correction is written for 2D only; this case is 3D") !=
+          std::string::npos);
+    const auto out = test::temp_dir("post-3d") / "run";
+    REQUIRE(test::seisph_cli("run " + geo + " --quiet --threads 1 --set stages[0].duration=0.001 " +
+                             "--out " + out.string())
+                .code == 0);
+    const auto post = test::seisph_cli("post " + out.string());
+    INFO(post.output);
+    CHECK(post.code == 2);
+    CHECK(post.output.find("reading particles back is 2D only") != std::string::npos);
 }

@@ -39,14 +39,14 @@ int main(int argc, char** argv) {
         restarted = true;
         ::unsetenv(kDimensionEnv);
     }
-    const std::string file =
-        lib_dir() + (dim == 2 ? "/libseisph-cli.so" : "/libseisph-cli-3d.so");
+    const std::string file = lib_dir() + (dim == 2 ? "/libseisph-cli.so" : "/libseisph-cli-3d.so");
     void* lib = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         if (dim == 3 && ::access(file.c_str(), F_OK) != 0) {
             std::fprintf(stderr,
-                         "seisph: error: the case is 3D ([case] dimension = 3), and this seisph "
-                         "was built without 3D (no %s; configure with -DSEISPH_BUILD_3D=ON)\n",
+                         "seisph: error: 3D was asked for (a case with [case] dimension = 3, or "
+                         "--dimension 3), and this seisph was built without 3D (no %s; "
+                         "configure with -DSEISPH_BUILD_3D=ON)\n",
                          file.c_str());
             return kExitBadInput;
         }

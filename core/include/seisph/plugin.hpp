@@ -7,9 +7,9 @@
 //   void seisph_register_plugin(Registry&);    // adds its factories to *this* registry
 // (write SEISPH_PLUGIN(registry) { ... } to get all four). The same sources are built once per
 // dimension (seisph_add_plugin): seisph_<name>.so for 2D, seisph_<name>.3d.so for 3D; the
-// loader refuses a library whose dimension or layout is not its core's, naming both. Objects a plugin creates keep their
-// library loaded. Calls cross the library boundary once per batch of particles or once per
-// step, never per particle; only core types cross it.
+// loader refuses a library whose dimension or layout is not its core's, naming both. Objects a
+// plugin creates keep their library loaded. Calls cross the library boundary once per batch of
+// particles or once per step, never per particle; only core types cross it.
 //
 // Bump kPluginApiVersion on any change to these interfaces or the types they use.
 #pragma once
@@ -304,13 +304,15 @@ std::size_t add_boundary_particle(ParticleStore& store, Kind kind, std::uint16_t
 /// The data layout a plugin and the core must share, as text: the dimension, the vector and
 /// stress sizes and the sizes of the structs that cross the library boundary. A plugin exports
 /// the text it was compiled with (seisph_plugin_layout); the loader compares it with its own.
-inline std::string plugin_layout() {
+/// Hidden: every library keeps its own copy, so that a plugin built without hidden visibility
+/// still reports its own layout (a shared inline copy would be the first loaded core's).
+__attribute__((visibility("hidden"))) inline std::string plugin_layout() {
     return std::to_string(kDim) + "D: Vec " + std::to_string(sizeof(Vec)) + " B, " +
-        std::to_string(kStressComponents) + " stress components, StressBatch " +
-        std::to_string(sizeof(StressBatch)) + " B, BoundaryStep " +
-        std::to_string(sizeof(BoundaryStep)) + " B, BodyInfo " + std::to_string(sizeof(BodyInfo)) +
-        " B, SceneInfo " + std::to_string(sizeof(SceneInfo)) + " B, BaseMotion " +
-        std::to_string(sizeof(BaseMotion)) + " B";
+           std::to_string(kStressComponents) + " stress components, StressBatch " +
+           std::to_string(sizeof(StressBatch)) + " B, BoundaryStep " +
+           std::to_string(sizeof(BoundaryStep)) + " B, BodyInfo " +
+           std::to_string(sizeof(BodyInfo)) + " B, SceneInfo " + std::to_string(sizeof(SceneInfo)) +
+           " B, BaseMotion " + std::to_string(sizeof(BaseMotion)) + " B";
 }
 
 }  // namespace seisph

@@ -1,6 +1,6 @@
 // Plugin registry: one per engine (no process-global list). It finds plugin libraries of its
-// core's dimension (kDim) by name on a search path, loads them with Boost.DLL, checks their API version, and creates
-// objects that keep their library loaded for as long as they live.
+// core's dimension (kDim) by name on a search path, loads them with Boost.DLL, checks their API
+// version, and creates objects that keep their library loaded for as long as they live.
 #pragma once
 
 #include <filesystem>

@@ -5,7 +5,9 @@
 //  * Stress: tension positive. The full symmetric 3x3 tensor is kept even in 2D plane
 //    strain, where sigma_zz is a state variable and sigma_xz = sigma_yz = 0.
 //  * The spatial dimension is a compile-time constant of the core (kDim); loops over
-//    coordinates run to kDim so that 3D is an instantiation, not a rewrite.
+//    coordinates run to kDim so that 3D is an instantiation, not a rewrite. The core and every
+//    plugin are compiled once per dimension (libseisph-core.so with SEISPH_DIM=2,
+//    libseisph-core-3d.so with 3); seisph picks the one of the case's [case] dimension.
 #pragma once
 
 #include <array>

@@ -148,7 +148,8 @@ class FreeField final : public Boundary {
   public:
     explicit FreeField(const ParamValues& p)
         : dashpots_(p.boolean("dashpots")), no_tension_(p.boolean("no_tension")) {
-        if constexpr (kDim != 2) throw InputError("free_field supports 2D only");
+        if constexpr (kDim != 2)
+            throw InputError("free_field supports 2D only; this case is 3D ([case] dimension = 3)");
         for (const auto& s : p.strings("sides")) {
             const int k = wall_side_from_name(s);
             if (k != wall_left && k != wall_right)
@@ -176,7 +177,8 @@ class FreeField final : public Boundary {
     }
 
     void generate(ParticleStore& ps, const SceneInfo& scene, std::uint16_t group) override {
-        if constexpr (kDim != 2) throw InputError("free_field supports 2D only");
+        if constexpr (kDim != 2)
+            throw InputError("free_field supports 2D only; this case is 3D ([case] dimension = 3)");
         if (scene.bodies.empty()) throw InputError("free_field: no bodies");
         Vec lo{}, hi{};
         lo.fill(INFINITY), hi.fill(-INFINITY);
