@@ -228,12 +228,10 @@ Checkpoint read_checkpoint(const fs::path& file) {
                                "seisph, or start it again with this one)")
                  : std::string(" (it was written by a newer seisph)")));
     const auto dim = get_raw<std::uint32_t>(buf, 12);
-    // A run of the other dimension: the command line runs --resume in that dimension's core.
-    if ((dim == 2 || dim == 3) && dim != static_cast<std::uint32_t>(kDim))
-        throw DimensionError(static_cast<int>(dim),
-                             file.string() + ": the checkpoint is of a " + std::to_string(dim) +
-                                 "D run and this seisph core is " + std::to_string(kDim) + "D");
-    if (dim != static_cast<std::uint32_t>(kDim))
+    // A run of the other dimension (2 or 3) is told apart after the checksum below, so that a
+    // corrupted dimension word is a corrupted file.
+    const bool other_dim = (dim == 2 || dim == 3) && dim != static_cast<std::uint32_t>(kDim);
+    if (dim != static_cast<std::uint32_t>(kDim) && !other_dim)
         bad("written by a " + std::to_string(dim) + "D build, this is " + std::to_string(kDim) +
             "D");
     const auto size = get_raw<std::uint64_t>(buf, 24);
@@ -245,6 +243,11 @@ Checkpoint read_checkpoint(const fs::path& file) {
     if (checkpoint_crc(buf, payload) != get_raw<std::uint32_t>(buf, 32))
         bad("the checksum does not match (corrupted)");
     if (get_raw<std::uint32_t>(buf, 36) != 0) bad("its reserved header word is not 0 (corrupted)");
+    // A whole checkpoint of the other dimension: the command line runs --resume in that core.
+    if (other_dim)
+        throw DimensionError(static_cast<int>(dim),
+                             file.string() + ": the checkpoint is of a " + std::to_string(dim) +
+                                 "D run and this seisph core is " + std::to_string(kDim) + "D");
     Checkpoint ck;
     ck.case_hash = get_raw<std::uint64_t>(buf, 16);
     try {

@@ -156,7 +156,9 @@ TEST_CASE("checkpoint: any one flipped byte, a truncation or a foreign file is r
     };
     CHECK(poke(0, 1).find("magic") != std::string::npos);
     CHECK(poke(8, 1).find("format version 2, this seisph reads version 3") != std::string::npos);
-    CHECK(poke(12, 1).find("D build") != std::string::npos);
+    CHECK(poke(12, 4).find("written by a 6D build, this is 2D") != std::string::npos);
+    // 2 -> 3: a dimension seisph has, but the checksum says the word was corrupted
+    CHECK(poke(12, 1).find("checksum does not match") != std::string::npos);
     CHECK(poke(20, 1).find("checksum does not match") != std::string::npos);  // the case hash
     std::vector<std::uint8_t> cut(b.begin(), b.end() - 1);
     write_bytes(bad, cut);
