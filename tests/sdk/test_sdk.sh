@@ -13,20 +13,33 @@ cmake -S "$source/share/examples/plugin" -B "$work/plugin" -DCMAKE_PREFIX_PATH="
   -DCMAKE_CXX_FLAGS="-Wall -Wextra" > "$work.configure.log" 2>&1 || { cat "$work.configure.log"; exit 1; }
 cmake --build "$work/plugin" -j1 > "$work.build.log" 2>&1 || { cat "$work.build.log"; exit 1; }
 if grep -q "warning:" "$work.build.log"; then cat "$work.build.log"; exit 1; fi
-# seisph_add_plugin builds each plugin for both dimensions: seisph_<name>.so and .3d.so
-for f in seisph_tresca.so seisph_gate.so seisph_tresca.3d.so seisph_gate.3d.so; do
+# seisph_add_plugin builds each plugin for both dimensions: seisph_<name>.so and .3d.so (an SDK
+# built with -DSEISPH_BUILD_3D=OFF has no 3D core: then the 2D ones only)
+if [ -e "$work/prefix/lib/libseisph-core-3d.so" ]; then has3d=1; dims="(2D, 3D)"; else has3d=0; dims="(2D)"; fi
+files="seisph_tresca.so seisph_gate.so"
+[ "$has3d" = 1 ] && files="$files seisph_tresca.3d.so seisph_gate.3d.so"
+for f in $files; do
   test -f "$work/plugin/$f" || { echo "seisph_add_plugin did not build $f"; ls "$work/plugin"; exit 1; }
 done
 seisph="$work/prefix/bin/seisph"
 # the installed executable finds its own plugins and the new one through --plugin-path, and
 # says which dimensions each is built for
 "$seisph" plugins --plugin-path "$work/plugin" | tee "$work.plugins.txt"
-grep -q "^tresca  \[constitutive\]  (2D, 3D) " "$work.plugins.txt"
-grep -q "^linear_elastic  \[constitutive\]  (2D, 3D) " "$work.plugins.txt"
-grep -q "^gate  \[boundary\]  (2D, 3D) " "$work.plugins.txt"
+grep -qF "tresca  [constitutive]  $dims " "$work.plugins.txt"
+grep -qF "linear_elastic  [constitutive]  $dims " "$work.plugins.txt"
+grep -qF "gate  [boundary]  $dims " "$work.plugins.txt"
 OMP_NUM_THREADS=1 "$seisph" run "$source/share/examples/plugin/case.toml" --plugin-path "$work/plugin" --out "$work/run" --quiet
 grep -q '"status": "ok"' "$work/run/summary.json"
 grep -q '"tresca"' "$work/run/summary.json"
+if [ "$has3d" = 0 ]; then
+  # no 3D: a 3D case is refused (exit 2), saying so
+  set +e
+  out=$("$seisph" run "$source/share/examples/plugin/case_3d.toml" --plugin-path "$work/plugin" --out "$work/run3d" --quiet 2>&1); code=$?
+  set -e
+  echo "$out"
+  test "$code" -eq 2
+  echo "$out" | grep -q "this seisph was built without 3D"
+else
 # the same executable runs the 3D case ([case] dimension = 3) with the plugin's 3D build
 OMP_NUM_THREADS=1 "$seisph" run "$source/share/examples/plugin/case_3d.toml" --plugin-path "$work/plugin" --out "$work/run3d" --quiet
 grep -q '"status": "ok"' "$work/run3d/summary.json"
@@ -54,6 +67,7 @@ cmake -S "$work/only2d-src" -B "$work/only2d-build" -DCMAKE_PREFIX_PATH="$work/p
   && cmake --build "$work/only2d-build" -j1 >> "$work.only2d.log" 2>&1 || { cat "$work.only2d.log"; exit 1; }
 test -f "$work/only2d-build/seisph_tresca.so"
 test ! -e "$work/only2d-build/seisph_tresca.3d.so"
+fi
 # without the path the plugin is not found, and the error names the valid ones
 set +e
 out=$("$seisph" run "$source/share/examples/plugin/case.toml" --out "$work/run2" --quiet 2>&1); code=$?
@@ -63,7 +77,7 @@ echo "$out" | grep -q "unknown plugin 'tresca'"
 
 # ---- the boundary plugin: its parameters are described, and the gate holds, then lets go
 "$seisph" plugins --plugin-path "$work/plugin" --describe gate | tee "$work.gate.txt"
-grep -q "^gate  \[boundary\]  (2D, 3D) " "$work.gate.txt"
+grep -qF "gate  [boundary]  $dims " "$work.gate.txt"
 for p in x y_min y_max side lift_speed lift_start layers slip; do
   grep -q "^  $p (" "$work.gate.txt" || { echo "gate: parameter '$p' not described"; exit 1; }
 done
