@@ -4,6 +4,7 @@
 // (front/seisph.cpp) loads the one a command needs and calls seisph_cli_main.
 #include <algorithm>
 #include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <new>
 
@@ -18,12 +19,15 @@ using namespace seisph;
 
 /// Runs the command line in argv. A command that meets a case of the other dimension (the core
 /// throws DimensionError before anything is written) returns at once with *wanted set to that
-/// dimension, printing nothing, when `may_switch`: the executable runs the command again in
-/// that dimension. Otherwise (a process restarted for the other dimension already) it is an
-/// input error like any other.
+/// dimension and its message in why (why_size bytes, NUL-terminated), printing nothing, when
+/// `may_switch`: the executable runs the command again in that dimension. Otherwise (a process
+/// restarted for the other dimension already) it is an input error like any other.
 extern "C" __attribute__((visibility("default"))) int seisph_cli_main(int argc, char** argv,
-                                                                      int may_switch, int* wanted) {
+                                                                      int may_switch, int* wanted,
+                                                                      char* why,
+                                                                      std::size_t why_size) {
     *wanted = 0;
+    if (why_size) why[0] = '\0';
     // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported with the file's
     // name, instead of killing the process with SIGXFSZ half way through a file.
     std::signal(SIGXFSZ, SIG_IGN);
@@ -58,6 +62,7 @@ extern "C" __attribute__((visibility("default"))) int seisph_cli_main(int argc, 
     } catch (const DimensionError& e) {
         if (may_switch) {
             *wanted = e.wanted();
+            if (why_size) std::snprintf(why, why_size, "%s", e.what());
             return kExitBadInput;
         }
         std::cerr << "seisph: error: " << e.what() << "\n";

@@ -224,7 +224,7 @@ TEST_CASE("plugins lists the dimensions of each plugin, and case.dimension is 2 
             "check " + (test::source_dir() / "configs/verification/3d/geostatic.toml").string());
         INFO(c3.output);
         CHECK(c3.code == 2);
-        CHECK(c3.output.find("3D was asked for (a case with [case] dimension = 3") !=
+        CHECK(c3.output.find("case.dimension = 3: the case is 3D and this seisph core is 2D") !=
               std::string::npos);
         CHECK(c3.output.find("this seisph was built without 3D") != std::string::npos);
     }

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
                      file.c_str(), ::dlerror());
         return kExitOther;
     }
-    using Entry = int (*)(int, char**, int, int*);
+    using Entry = int (*)(int, char**, int, int*, char*, std::size_t);
     auto entry = reinterpret_cast<Entry>(::dlsym(lib, "seisph_cli_main"));
     if (!entry) {
         std::fprintf(stderr, "seisph: error: %s has no seisph_cli_main: %s\n", file.c_str(),
@@ -64,8 +64,16 @@ int main(int argc, char** argv) {
     int wanted = 0;
     // One switch at most: a restarted process reports a case of the other dimension (a study
     // that mixes 2D and 3D cases) as an input error.
-    const int rc = entry(argc, argv, restarted ? 0 : 1, &wanted);
+    char why[2048];
+    const int rc = entry(argc, argv, restarted ? 0 : 1, &wanted, why, sizeof why);
     if (wanted == 0 || wanted == dim) return rc;
+    if (wanted == 3 && ::access((lib_dir() + "/libseisph-cli-3d.so").c_str(), F_OK) != 0) {
+        std::fprintf(stderr,
+                     "seisph: error: %s; and this seisph was built without 3D (no %s; "
+                     "configure with -DSEISPH_BUILD_3D=ON)\n",
+                     why, (lib_dir() + "/libseisph-cli-3d.so").c_str());
+        return kExitBadInput;
+    }
     std::fflush(stdout);
     std::fflush(stderr);
     ::setenv(kDimensionEnv, std::to_string(wanted).c_str(), 1);
