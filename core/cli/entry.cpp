@@ -1,6 +1,10 @@
-// seisph command line: dispatches to the commands registered by cmd_*.cpp (DESIGN.md section 4).
+// seisph command line of one dimension: dispatches to the commands registered by cmd_*.cpp
+// (DESIGN.md section 4). Built once per dimension into libseisph-cli.so (2D) and
+// libseisph-cli-3d.so (3D), each against the core of its dimension; the seisph executable
+// (front/seisph.cpp) loads the one a command needs and calls seisph_cli_main.
 #include <algorithm>
 #include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <new>
 
@@ -13,7 +17,17 @@
 
 using namespace seisph;
 
-int main(int argc, char** argv) {
+/// Runs the command line in argv. A command that meets a case of the other dimension (the core
+/// throws DimensionError before anything is written) returns at once with *wanted set to that
+/// dimension and its message in why (why_size bytes, NUL-terminated), printing nothing, when
+/// `may_switch`: the executable runs the command again in that dimension. Otherwise (a process
+/// restarted for the other dimension already) it is an input error like any other.
+extern "C" __attribute__((visibility("default"))) int seisph_cli_main(int argc, char** argv,
+                                                                      int may_switch, int* wanted,
+                                                                      char* why,
+                                                                      std::size_t why_size) {
+    *wanted = 0;
+    if (why_size) why[0] = '\0';
     // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported with the file's
     // name, instead of killing the process with SIGXFSZ half way through a file.
     std::signal(SIGXFSZ, SIG_IGN);
@@ -45,6 +59,14 @@ int main(int argc, char** argv) {
         if (auto near = nearest_name(cmd, names); !near.empty())
             msg += " (did you mean '" + near + "'?)";
         throw InputError(msg + "\n" + cli::usage());
+    } catch (const DimensionError& e) {
+        if (may_switch) {
+            *wanted = e.wanted();
+            if (why_size) std::snprintf(why, why_size, "%s", e.what());
+            return kExitBadInput;
+        }
+        std::cerr << "seisph: error: " << e.what() << "\n";
+        return kExitBadInput;
     } catch (const InputError& e) {
         std::cerr << "seisph: error: " << e.what() << "\n";
         return kExitBadInput;
