@@ -208,7 +208,8 @@ TEST_CASE("plugins lists the dimensions of each plugin, and case.dimension is 2 
     CHECK(all.code == 0);
     const std::string dims = have_3d ? "(2D, 3D)" : "(2D)";
     CHECK(all.output.find("linear_elastic  [constitutive]  " + dims + "  ") != std::string::npos);
-    CHECK(all.output.find("free_field  [boundary]  " + dims + "  ") != std::string::npos);
+    // free_field is built for 2D only (its CMakeLists.txt): listed so in either build
+    CHECK(all.output.find("free_field  [boundary]  (2D)  ") != std::string::npos);
     const Result json = seisph_cli("plugins --json");
     CHECK(json.output.find("\"dimensions\"") != std::string::npos);
     const Result d3 = seisph_cli("plugins --dimension 3 --describe linear_elastic");

@@ -234,7 +234,8 @@ TEST_CASE("free_field, second_order_correction and seisph post refuse a 3D case 
     const auto ff = test::seisph_cli("check " + geo + " --set 'boundaries.ff.type=\"free_field\"'");
     INFO(ff.output);
     CHECK(ff.code == 2);
-    CHECK(ff.output.find("free_field supports 2D only; this case is 3D") != std::string::npos);
+    // built for 2D only (plugins/boundary/free_field/CMakeLists.txt): the loader says so
+    CHECK(ff.output.find("plugin 'free_field' offers only 2D") != std::string::npos);
     const auto so =
         test::seisph_cli("check " + geo + " --set discretisation.second_order_correction=true");
     INFO(so.output);

@@ -33,7 +33,7 @@
 
 namespace seisph {
 
-inline constexpr int kPluginApiVersion = 8;
+inline constexpr int kPluginApiVersion = 9;
 
 class Registry;
 
@@ -111,10 +111,12 @@ struct ElasticModuli {
 
 /// Mohr-Coulomb shear strength of a model (for boundaries that stand for more of the same
 /// soil, e.g. free-field columns). `defined` is false for a model without one (elastic).
+/// Angles are radians on this side of the config (configs declare degrees; ParamValues holds
+/// radians).
 struct ShearStrength {
     bool defined = false;
-    double cohesion = 0;      ///< Pa
-    double friction_deg = 0;  ///< degrees
+    double cohesion = 0;        ///< Pa
+    double friction_angle = 0;  ///< rad
 };
 
 /// A batch of particles of one material whose stress is to be advanced by dt.

@@ -159,10 +159,10 @@ class FreeField final : public Boundary {
         }
         layers_ = static_cast<int>(p.integer("layers"));
         k0_ = p.real("k0");
-        friction_deg_ = p.real("friction_angle") * 180.0 / M_PI;  // declared in deg, stored in rad
+        friction_ = p.real("friction_angle");  // declared in deg, held in rad (ParamValues)
         cohesion_ = p.real("cohesion");
         dp_column_ = p.string("column") == "drucker_prager";
-        dilatancy_deg_ = p.real("dilatancy_angle") * 180.0 / M_PI;
+        dilatancy_ = p.real("dilatancy_angle");
         walls_.kind = Kind::free_field;
         ex_.copy_velocity = true;
     }
@@ -207,38 +207,38 @@ class FreeField final : public Boundary {
             c.k0 = k0_ > 0 ? k0_ : nu / (1 - nu);
             c.init(lo[1], top - lo[1], scene.dx);
             // Strength of the column: as configured, else that of the soil's plastic model.
-            double phi_deg = friction_deg_, coh = cohesion_;
-            if (phi_deg < 0 || coh < 0) {
+            double phi = friction_, coh = cohesion_;  // rad, Pa
+            if (phi < 0 || coh < 0) {
                 const bool from_soil = mat.strength.defined;
-                if (phi_deg < 0) phi_deg = from_soil ? mat.strength.friction_deg : 0.0;
+                if (phi < 0) phi = from_soil ? mat.strength.friction_angle : 0.0;
                 if (coh < 0) coh = from_soil ? mat.strength.cohesion : 0.0;
             }
             const double g = -scene.gravity[kDim - 1];
-            if ((phi_deg > 0 || coh > 0) && dp_column_) {
-                if (dilatancy_deg_ > phi_deg)
-                    throw InputError("free_field: dilatancy_angle (" +
-                                     std::to_string(dilatancy_deg_) +
+            const double phi_deg = phi * 180.0 / M_PI, psi_deg = dilatancy_ * 180.0 / M_PI;
+            if ((phi > 0 || coh > 0) && dp_column_) {
+                if (dilatancy_ > phi)
+                    throw InputError("free_field: dilatancy_angle (" + std::to_string(psi_deg) +
                                      " deg) must not exceed the friction angle (" +
                                      std::to_string(phi_deg) + " deg)");
                 // The soil's cone, in plane strain, the whole stress of every cell.
-                const drucker_prager::Fit f = drucker_prager::fit(
-                    phi_deg * M_PI / 180.0, coh, drucker_prager::FitKind::plane_strain);
+                const drucker_prager::Fit f =
+                    drucker_prager::fit(phi, coh, drucker_prager::FitKind::plane_strain);
                 c.dp = true;
                 c.cone = {mat.elastic.bulk, c.G, f.alpha, f.k,
-                          std::sin(dilatancy_deg_ * M_PI / 180.0)};
+                          std::sin(dilatancy_)};
                 c.s.resize(c.tau.size()), c.geo.resize(c.tau.size());
                 for (std::size_t j = 0; j < c.tau.size(); ++j) {
                     const double sv = -c.rho * g * (c.height - (j + 0.5) * c.dy);
                     c.geo[j] = Sym3{c.k0 * sv, sv, c.k0 * sv, 0, 0, 0};
                     c.s[j] = c.geo[j];
                 }
-            } else if (phi_deg > 0 || coh > 0) {
+            } else if (phi > 0 || coh > 0) {
                 // Elastic-perfectly plastic in shear on horizontal planes: |tau| <= c + sigma_v
                 // tan(phi), sigma_v the geostatic vertical stress at the cell centre.
                 c.tau_max.resize(c.tau.size());
                 for (std::size_t j = 0; j < c.tau.size(); ++j) {
                     const double depth = c.height - (j + 0.5) * c.dy;
-                    c.tau_max[j] = coh + c.rho * g * depth * std::tan(phi_deg * M_PI / 180.0);
+                    c.tau_max[j] = coh + c.rho * g * depth * std::tan(phi);
                 }
             }
             WallLayers w = walls_;
@@ -254,7 +254,7 @@ class FreeField final : public Boundary {
                << std::sqrt(c.G / c.rho) << " m/s, K0 " << c.k0;
             if (c.dp)
                 os << ", Drucker-Prager c " << coh << " Pa, phi " << phi_deg << " deg, psi "
-                   << dilatancy_deg_ << " deg)";
+                   << psi_deg << " deg)";
             else if (c.tau_max.empty())
                 os << ", elastic)";
             else
@@ -425,7 +425,7 @@ class FreeField final : public Boundary {
     WallLayers walls_;
     WallExtrapolation ex_;
     int layers_ = 0;
-    double k0_ = 0, gravity_ = 0, friction_deg_ = 0, cohesion_ = 0, dilatancy_deg_ = 0;
+    double k0_ = 0, gravity_ = 0, friction_ = 0, cohesion_ = 0, dilatancy_ = 0;  // angles in rad
     bool dp_column_ = true;
     FieldId f_side_ = -1;
     Column columns_[2];

@@ -39,7 +39,7 @@ class DruckerPrager final : public ConstitutiveModel {
         const double phi = p.real("friction_angle");  // rad (declared in deg)
         const double c = p.has("cohesion") ? p.real("cohesion") : 0.0;
         cohesive_ = c > 0;
-        cohesion_ = c, friction_deg_ = phi * 180.0 / M_PI;
+        cohesion_ = c, friction_ = phi;
         const double psi = p.has("dilatancy_angle") ? p.real("dilatancy_angle") : 0.0;
         const std::string fit = p.has("fit") ? p.string("fit") : "plane_strain";
         // psi > phi would dilate more than the friction can mobilise; the declared range cannot
@@ -62,7 +62,7 @@ class DruckerPrager final : public ConstitutiveModel {
     void bind(ParticleStore& store) override { store.add_field(field::eps_p, 1); }
 
     ElasticModuli elastic() const override { return {mat_.K, mat_.G}; }
-    ShearStrength strength() const override { return {true, cohesion_, friction_deg_}; }
+    ShearStrength strength() const override { return {true, cohesion_, friction_}; }
     // A cohesive soil carries tension, where SPH particles clump (tensile instability): ask
     // for the artificial stress then. Stress regularisation is not requested: in the
     // geostatic check it let sigma_xx drift (see the notes in engine.cpp).
@@ -88,7 +88,7 @@ class DruckerPrager final : public ConstitutiveModel {
   private:
     dp::Params mat_;
     bool cohesive_ = false;
-    double cohesion_ = 0, friction_deg_ = 0;
+    double cohesion_ = 0, friction_ = 0;  // Pa, rad
 };
 
 }  // namespace

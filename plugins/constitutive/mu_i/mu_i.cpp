@@ -53,7 +53,7 @@ class MuI final : public ConstitutiveModel {
     // The static (I -> 0) strength as Mohr-Coulomb, for boundaries that stand for more of the
     // same material (free_field): tan(phi) = mu_s, no cohesion.
     ShearStrength strength() const override {
-        return {true, 0.0, std::atan(mat_.mu_s) * 180.0 / M_PI};
+        return {true, 0.0, std::atan(mat_.mu_s)};
     }
     // Cohesionless: no tension to stabilise (a tensile trial separates, stress-free).
     ModelTraits traits() const override { return {false, false}; }

@@ -307,9 +307,9 @@ TEST_CASE("mu_i: through the loader, eps_p grows in flow, and mu_2 < mu_s is ref
     CHECK(model->elastic().bulk == doctest::Approx(kK));
     CHECK(model->strength().defined);
     CHECK(model->strength().cohesion == 0);
-    // tan(phi) = mu_s = 0.38: phi = 20.806 deg
-    CHECK(model->strength().friction_deg ==
-          doctest::Approx(std::atan(0.38) * 180 / std::numbers::pi));
+    // tan(phi) = mu_s = 0.38: phi = 20.8068 deg, in radians across the plugin boundary
+    CHECK(model->strength().friction_angle ==
+          doctest::Approx(20.8068 * std::numbers::pi / 180).epsilon(1e-5));
 
     ParticleStore ps;
     const FieldId fs = ps.add_field(field::stress, kStressComponents),
