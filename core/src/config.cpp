@@ -618,6 +618,7 @@ Case parse_case(const std::string& text, const std::string& source,
                         .range(0, INFINITY));
                 const double x0 = r.real(real_param("x0", "m", 0.0, "x of the model's left edge"));
                 b.polygon = slope_polygon(H, beta, crest, toe, base, x0);
+                b.slope = SlopeShape{H, beta, crest, toe, base, x0};
             } else if (shape == "rectangle") {
                 const Vec lo = r.vec(reals_param("min", "m", std::nullopt, kDim, "lower corner"));
                 const Vec hi = r.vec(reals_param("max", "m", std::nullopt, kDim, "upper corner"));

@@ -822,44 +822,31 @@ struct SlopeKey {
     auto operator<=>(const SlopeKey&) const = default;
 };
 
-/// The slope section of a case whose first soil body is shape = "slope" with a
-/// drucker_prager (or any c-phi) material, read from its resolved case.
+/// The slope section of a case whose first body of shape = "slope" has a drucker_prager (or
+/// any c-phi) material, from the parsed case (angles in radians there).
 std::optional<SlopeKey> slope_of(const Case& cs) {
-    toml::table t;
-    try {
-        const std::string text = cs.resolved_toml;
-        t = toml::parse(text);
-    } catch (const toml::parse_error&) {
-        return std::nullopt;
-    }
-    const auto* bodies = t["bodies"].as_table();
-    if (!bodies) return std::nullopt;
-    for (const auto& [name, node] : *bodies) {
-        const auto* b = node.as_table();
-        if (!b || b->get_as<std::string>("shape") == nullptr ||
-            b->get_as<std::string>("shape")->get() != "slope")
-            continue;
-        auto num = [](const toml::table& tt, const char* k) -> double {
-            const toml::node* n = tt.get(k);
-            if (!n) return NAN;
-            if (auto d = n->as_floating_point()) return d->get();
-            if (auto i = n->as_integer()) return static_cast<double>(i->get());
-            return NAN;
-        };
-        const auto* mat = b->get_as<std::string>("material");
-        const auto* m = mat ? t["materials"][mat->get()].as_table() : nullptr;
-        if (!m) return std::nullopt;
+    for (const BodyCase& b : cs.bodies) {
+        if (!b.slope) continue;
+        const int mi = cs.material_index(b.material);
+        if (mi < 0) return std::nullopt;
+        const MaterialCase& m = cs.materials[mi];
+        const ParamValues* strength = nullptr;
+        if (auto it = m.params.find("drucker_prager"); it != m.params.end()) strength = &it->second;
+        for (const auto& [model, pv] : m.params)
+            if (!strength && pv.has("friction_angle") && pv.has("cohesion")) strength = &pv;
+        if (!strength || !strength->has("friction_angle") || !strength->has("cohesion"))
+            return std::nullopt;
         SlopeKey k{};
-        k.H = num(*b, "height");
-        k.beta = num(*b, "angle") * std::numbers::pi / 180;
-        k.crest = num(*b, "crest_length");
-        k.toe = num(*b, "toe_length");
-        k.base = num(*b, "base_thickness");
-        k.c = num(*m, "cohesion");
-        k.phi = num(*m, "friction_angle") * std::numbers::pi / 180;
+        k.H = b.slope->height;
+        k.beta = b.slope->angle;
+        k.crest = b.slope->crest_length;
+        k.toe = b.slope->toe_length;
+        k.base = b.slope->base_thickness;
+        k.c = strength->real("cohesion");
+        k.phi = strength->real("friction_angle");
         double g = 0;
         for (int d = 0; d < kDim; ++d) g += cs.gravity[d] * cs.gravity[d];
-        k.gamma = num(*m, "density") * std::sqrt(g);
+        k.gamma = m.density * std::sqrt(g);
         if (!std::isfinite(k.H + k.beta + k.crest + k.toe + k.base + k.c + k.phi + k.gamma) ||
             k.gamma <= 0)
             return std::nullopt;

@@ -23,11 +23,23 @@ struct MaterialCase {
     std::map<std::string, ParamValues> params;  ///< per model used with this material
 };
 
+/// A generated slope (shape = "slope", seisph/geometry.hpp) as declared, kept beside its
+/// polygon for what reads the slope as a slope (a study's limit equilibrium).
+struct SlopeShape {
+    double height = 0;          ///< m
+    double angle = 0;           ///< rad (declared in degrees)
+    double crest_length = 0;    ///< m
+    double toe_length = 0;      ///< m
+    double base_thickness = 0;  ///< m
+    double x0 = 0;              ///< m
+};
+
 struct BodyCase {
     std::string name;
     std::string material;
     std::vector<Vec> polygon;  ///< rectangles are stored as 4-vertex polygons
     Vec velocity{};            ///< initial velocity
+    std::optional<SlopeShape> slope;  ///< shape = "slope": its parameters
 };
 
 struct BoundaryCase {
