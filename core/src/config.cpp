@@ -736,25 +736,31 @@ Case parse_case(const std::string& text, const std::string& source,
     {
         auto r = top.table("stabilisation");
         auto& st = c.stabilisation;
-        st.artificial_stress =
+        const std::string as =
             r.string(string_param("artificial_stress", "auto", {"auto", "on", "off"},
                                   "Monaghan/Gray artificial stress against the tensile instability "
                                   "(auto: on when a model declares tension)"));
+        st.artificial_stress = as == "on" ? Switch::on : as == "off" ? Switch::off : Switch::automatic;
         st.as_epsilon = r.real(
             real_param("artificial_stress_epsilon", "-", 0.3, "epsilon of the artificial stress")
                 .range(0, 1));
         st.as_n = r.real(real_param("artificial_stress_n", "-", 0.0,
                                     "exponent n of f = W(r)/W(dx); 0 = W(0)/W(dx)")
                              .range(0, 10));
-        st.as_form = r.string(
+        const std::string form = r.string(
             string_param("artificial_stress_form", "gray", {"gray", "consistent"},
                          "gray: f^n (R_i + R_j) (Gray et al. 2001), which also softens a smoothly "
                          "stressed body in tension by epsilon kappa; consistent: (f^n - kappa) "
                          "(R_i + R_j), no force from a linear stress field"));
-        st.regularisation = r.string(
+        st.as_form = form == "consistent" ? ArtificialStressForm::consistent : ArtificialStressForm::gray;
+        const std::string reg = r.string(
             string_param("stress_regularisation", "auto", {"auto", "mls", "shepard", "off"},
                          "stress filter every regularisation_every steps (auto: MLS when a "
                          "model declares plastic flow)"));
+        st.regularisation = reg == "mls"       ? Regularisation::mls
+                            : reg == "shepard" ? Regularisation::shepard
+                            : reg == "off"     ? Regularisation::off
+                                               : Regularisation::automatic;
         st.regularisation_every = static_cast<int>(
             r.integer(int_param("regularisation_every", 40, "steps between stress regularisations")
                           .range(1, 100000)));

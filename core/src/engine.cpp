@@ -844,7 +844,7 @@ void Engine::regularise_stress() {
     const std::size_t n = ps_.owned();
     const Kernel K(case_.kernel, h_);
     const double sup2 = K.support() * K.support(), w0 = K.W(0.0);
-    const bool mls = case_.stabilisation.regularisation != "shepard";
+    const bool mls = case_.stabilisation.regularisation != Regularisation::shepard;
     const double* x[kDim];
     for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
     double* s[6] = {};

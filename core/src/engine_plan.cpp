@@ -137,7 +137,7 @@ std::string Engine::describe_phase(StepPhase p, int s) const {
             break;
         case StepPhase::regularisation:
             os << "stress regularisation ("
-               << (case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS")
+               << (case_.stabilisation.regularisation == Regularisation::shepard ? "Shepard" : "MLS")
                << ") every " << case_.stabilisation.regularisation_every << " steps";
             break;
         case StepPhase::check_state:
@@ -233,12 +233,14 @@ std::string Engine::plan() const {
     os << "stabilisation: artificial stress " << (art_stress_ ? "on" : "off");
     if (art_stress_) {
         os << " (epsilon " << case_.stabilisation.as_epsilon << ", n " << as_n_;
-        if (case_.stabilisation.as_form == "consistent") os << ", consistent: f^n - " << as_kappa_;
+        if (case_.stabilisation.as_form == ArtificialStressForm::consistent) os << ", consistent: f^n - " << as_kappa_;
         os << ")";
     }
     os << "; stress regularisation "
        << (regularise_
-               ? std::string(case_.stabilisation.regularisation == "shepard" ? "Shepard" : "MLS") +
+               ? std::string(case_.stabilisation.regularisation == Regularisation::shepard
+                                 ? "Shepard"
+                                 : "MLS") +
                      " every " + std::to_string(case_.stabilisation.regularisation_every) + " steps"
                : std::string("off"));
     os << "; XSPH ";

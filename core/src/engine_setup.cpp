@@ -297,9 +297,11 @@ void Engine::setup_stabilisation() {
             tension = tension || t.tensile_instability;
             noise = noise || t.stress_noise;
         }
-    art_stress_ = st.artificial_stress == "on" || (st.artificial_stress == "auto" && tension);
-    regularise_ = st.regularisation == "shepard" || st.regularisation == "mls" ||
-                  (st.regularisation == "auto" && noise);
+    art_stress_ = st.artificial_stress == Switch::on ||
+                  (st.artificial_stress == Switch::automatic && tension);
+    regularise_ = st.regularisation == Regularisation::shepard ||
+                  st.regularisation == Regularisation::mls ||
+                  (st.regularisation == Regularisation::automatic && noise);
     const Kernel K(case_.kernel, h_);
     as_n_ = st.as_n > 0 ? st.as_n : K.W(0.0) / K.W(case_.dx);
     if (art_stress_) {
@@ -313,7 +315,7 @@ void Engine::setup_stabilisation() {
         for (int k = 0; k <= nt + 1; ++k)
             as_table_[k] =
                 artificial_stress_factor(K, std::min(k * as_dr_, K.support()), case_.dx, as_n_);
-        if (st.as_form == "consistent") {
+        if (st.as_form == ArtificialStressForm::consistent) {
             as_kappa_ = artificial_stress_kappa(K, case_.dx, as_n_);
             for (double& t : as_table_) t -= as_kappa_;
         }

@@ -146,16 +146,22 @@ struct PostCase {
 
 /// Numerical stabilisation (VERIFICATION.md D). "auto" turns an option on when an active
 /// model declares it needs it (ModelTraits).
+/// The stabilisation switches, parsed from their strings once (config.cpp).
+enum class Switch { automatic, on, off };                      ///< "auto" | "on" | "off"
+enum class ArtificialStressForm { gray, consistent };          ///< "gray" | "consistent"
+enum class Regularisation { automatic, mls, shepard, off };    ///< "auto" | "mls" | "shepard" | "off"
+
 struct StabilisationCase {
-    std::string artificial_stress =
-        "auto";  ///< "auto" | "on" | "off" (Monaghan 2000, Gray et al. 2001)
+    /// Monaghan 2000, Gray et al. 2001; automatic: on when a model declares tension
+    Switch artificial_stress = Switch::automatic;
     double as_epsilon = 0.3;
     double as_n = 0;  ///< exponent; 0 = W(0)/W(dx) (Bui et al. 2008)
-    /// "gray": f^n (R_i + R_j) as in Gray et al. 2001; "consistent": (f^n - kappa)(R_i + R_j),
+    /// gray: f^n (R_i + R_j) as in Gray et al. 2001; consistent: (f^n - kappa)(R_i + R_j),
     /// kappa the lattice's first-moment ratio, so that a linear stress field gets no artificial
     /// force
-    std::string as_form = "gray";
-    std::string regularisation = "auto";  ///< "auto" | "mls" | "shepard" | "off"
+    ArtificialStressForm as_form = ArtificialStressForm::gray;
+    /// automatic: MLS when a model declares plastic flow
+    Regularisation regularisation = Regularisation::automatic;
     int regularisation_every = 40;        ///< steps between stress regularisations
     double xsph = 0;                      ///< XSPH epsilon (0 = off)
 };
