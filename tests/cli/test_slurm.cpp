@@ -101,6 +101,23 @@ struct Cluster {
         fs::remove_all(dir);
     }
 };
+// A stand-in for a Slurm command: an executable shell script `bin/name`.
+void stand_in(const fs::path& bin, const std::string& name, const std::string& body) {
+    fs::create_directories(bin);
+    std::ofstream(bin / name) << "#!/bin/sh\n" << body;
+    fs::permissions(bin / name, fs::perms::owner_all);
+}
+
+// A study of three tiny cases a, b, c (the Young's modulus as its axis), DIR/s.toml.
+fs::path three_case_study(const fs::path& dir) {
+    const fs::path study = dir / "s.toml";
+    std::ofstream(study) << "[study]\nbase = \""
+                         << (test::source_dir() / "tests/data/tiny.toml").string()
+                         << "\"\n[[axes]]\nname = \"e\"\nkey = \"materials.soil.young_modulus\"\n"
+                            "values = [1.0e7, 2.0e7, 3.0e7]\nlabels = [\"a\", \"b\", \"c\"]\n";
+    return study;
+}
+
 }  // namespace
 
 TEST_CASE("sweep --scheduler slurm: bad scheduler options exit 2 before anything is written") {
@@ -139,10 +156,8 @@ TEST_CASE("sweep --scheduler slurm: bad scheduler options exit 2 before anything
 TEST_CASE("sweep --scheduler slurm: a study larger than MaxArraySize is split into arrays") {
     const fs::path dir = test::temp_dir("slurm-split");
     const fs::path bin = dir / "bin";
-    fs::create_directories(bin);
-    auto script = [&](const std::string& name, const std::string& body) {
-        std::ofstream(bin / name) << "#!/bin/sh\n" << body;
-        fs::permissions(bin / name, fs::perms::owner_all);
+    const auto script = [&](const std::string& name, const std::string& body) {
+        stand_in(bin, name, body);
     };
     const std::string d = dir.string();
     // each call's arguments into sbatch_args_<job id>; job ids 77, 78, ...
@@ -152,11 +167,7 @@ TEST_CASE("sweep --scheduler slurm: a study larger than MaxArraySize is split in
     script("scontrol", "printf 'Configuration data as of 2026-12-18T10:00:00\\nMaxArraySize            "
                        "= 2\\nMaxJobCount             = 10000\\n'\n");
     const std::string path = "PATH=" + bin.string() + ":$PATH ";
-    const fs::path study = dir / "s.toml";
-    std::ofstream(study) << "[study]\nbase = \""
-                         << (test::source_dir() / "tests/data/tiny.toml").string()
-                         << "\"\n[[axes]]\nname = \"e\"\nkey = \"materials.soil.young_modulus\"\n"
-                            "values = [1.0e7, 2.0e7, 3.0e7]\nlabels = [\"a\", \"b\", \"c\"]\n";
+    const fs::path study = three_case_study(dir);
     const fs::path out = dir / "out";
     const Result sub = sh(path + SEISPH_EXE + " sweep " + study.string() + " --out " +
                           out.string() + " --scheduler slurm --jobs 1");
@@ -185,10 +196,8 @@ TEST_CASE(
     "sweep-task") {
     const fs::path dir = test::temp_dir("slurm-fake");
     const fs::path bin = dir / "bin";
-    fs::create_directories(bin);
-    auto script = [&](const std::string& name, const std::string& body) {
-        std::ofstream(bin / name) << "#!/bin/sh\n" << body;
-        fs::permissions(bin / name, fs::perms::owner_all);
+    const auto script = [&](const std::string& name, const std::string& body) {
+        stand_in(bin, name, body);
     };
     const std::string d = dir.string();
     script("sbatch", "printf '%s\\n' \"$@\" > " + d + "/sbatch_args\n" + "if [ -f " + d +
@@ -202,11 +211,7 @@ TEST_CASE(
                          "slurm controller' >&2; exit 1; fi\ncat " +
                          d + "/queue 2>/dev/null\n");
     const std::string path = "PATH=" + bin.string() + ":$PATH ";
-    const fs::path study = dir / "s.toml";
-    std::ofstream(study) << "[study]\nbase = \""
-                         << (test::source_dir() / "tests/data/tiny.toml").string()
-                         << "\"\n[[axes]]\nname = \"e\"\nkey = \"materials.soil.young_modulus\"\n"
-                            "values = [1.0e7, 2.0e7, 3.0e7]\nlabels = [\"a\", \"b\", \"c\"]\n";
+    const fs::path study = three_case_study(dir);
     const fs::path out = dir / "out";
     const std::string sweep =
         path + SEISPH_EXE + " sweep " + study.string() + " --out " + out.string() + " ";

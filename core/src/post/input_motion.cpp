@@ -1,32 +1,21 @@
 // The input motion: the applied base acceleration on its own grid (input_motion.csv, or the
 // base monitor of an older run), its PGA and intensity measures and its 5 %-damped spectrum.
-#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <map>
 #include <ostream>
-#include <numbers>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "metric.hpp"
 #include "seisph/case.hpp"
 #include "seisph/intensity.hpp"
 #include "seisph/motion.hpp"
-#include "seisph/newmark.hpp"
 
 namespace seisph::post {
 
 namespace {
 void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
-    [[maybe_unused]] const Case& c = x.c;
-    [[maybe_unused]] const PostParticles& p = x.p;
-    [[maybe_unused]] const SlopeLimitEquilibrium& le = x.le;
-    [[maybe_unused]] const bool shaken = x.shaken;
+    [[maybe_unused]] const auto& [c, p, monitors, base, le, sliding, input, shaken] = x;
     Json& m = r.metrics;
-    const motion::InputMotion* input = x.input;
-    const MonitorSeries& base = x.base;
     // ---- the input: the applied base acceleration on its own grid (input_motion.csv), or,
     // for a run written before that file existed, the base monitor's samples.
     motion::InputMotion& in_from_base = sh.in_from_base;

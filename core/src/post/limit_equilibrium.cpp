@@ -3,12 +3,9 @@
 // displacement comes from (shares below a_y, after the strong phase).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <map>
 #include <ostream>
 #include <numbers>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "metric.hpp"
@@ -189,13 +186,8 @@ void displacement_origin(PostResult& r, Json& m, const motion::InputMotion& in,
 
 namespace {
 void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
-    [[maybe_unused]] const Case& c = x.c;
-    [[maybe_unused]] const PostParticles& p = x.p;
-    [[maybe_unused]] const SlopeLimitEquilibrium& le = x.le;
-    [[maybe_unused]] const bool shaken = x.shaken;
+    [[maybe_unused]] const auto& [c, p, monitors, base, le, sliding, input, shaken] = x;
     Json& m = r.metrics;
-    const MonitorSeries& base = x.base;
-    const MonitorSeries& sliding = x.sliding;
     const motion::InputMotion* in = sh.in;
     const double pga_in = sh.pga_in;
     const motion::IntensityMeasures& im_in = sh.im_in;

@@ -1,33 +1,22 @@
 // What the slope adds to the input at each monitor: the PGA of its low-passed acceleration,
 // the amplification, intensity measures, spectra and spectral ratios, and the amplification
 // against published values ([post] pga_reference).
-#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <map>
 #include <ostream>
-#include <numbers>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "metric.hpp"
 #include "seisph/case.hpp"
 #include "seisph/intensity.hpp"
 #include "seisph/motion.hpp"
-#include "seisph/newmark.hpp"
 
 namespace seisph::post {
 
 namespace {
 void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
-    [[maybe_unused]] const Case& c = x.c;
-    [[maybe_unused]] const PostParticles& p = x.p;
-    [[maybe_unused]] const SlopeLimitEquilibrium& le = x.le;
-    [[maybe_unused]] const bool shaken = x.shaken;
+    [[maybe_unused]] const auto& [c, p, monitors, base, le, sliding, input, shaken] = x;
     Json& m = r.metrics;
-    const std::vector<MonitorSeries>& monitors = x.monitors;
-    const MonitorSeries& base = x.base;
     const double pga_in = sh.pga_in;
     const std::vector<double>& periods = sh.periods;
     if (shaken && !monitors.empty()) {

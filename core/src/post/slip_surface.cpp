@@ -3,19 +3,15 @@
 // overlap of the masses above them, and both against the critical Bishop circle.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <ostream>
-#include <numbers>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "metric.hpp"
 #include "seisph/case.hpp"
-#include "seisph/intensity.hpp"
 #include "seisph/motion.hpp"
-#include "seisph/newmark.hpp"
 
 namespace seisph::post {
 
@@ -158,10 +154,7 @@ double iou(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& 
 
 namespace {
 void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
-    [[maybe_unused]] const Case& c = x.c;
-    [[maybe_unused]] const PostParticles& p = x.p;
-    [[maybe_unused]] const SlopeLimitEquilibrium& le = x.le;
-    [[maybe_unused]] const bool shaken = x.shaken;
+    [[maybe_unused]] const auto& [c, p, monitors, base, le, sliding, input, shaken] = x;
     Json& m = r.metrics;
     // ---- slip surfaces (in the initial configuration)
     const double dx = c.dx;

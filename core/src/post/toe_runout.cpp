@@ -1,29 +1,19 @@
 // Run-out of the toe of a slope: how far the deposit front advanced beyond the toe over the
 // ground in front of it.
-#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <map>
 #include <ostream>
-#include <numbers>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "metric.hpp"
 #include "seisph/case.hpp"
-#include "seisph/intensity.hpp"
 #include "seisph/motion.hpp"
-#include "seisph/newmark.hpp"
 
 namespace seisph::post {
 
 namespace {
 void compute(const Inputs& x, [[maybe_unused]] Shared& sh, PostResult& r) {
-    [[maybe_unused]] const Case& c = x.c;
-    [[maybe_unused]] const PostParticles& p = x.p;
-    [[maybe_unused]] const SlopeLimitEquilibrium& le = x.le;
-    [[maybe_unused]] const bool shaken = x.shaken;
+    [[maybe_unused]] const auto& [c, p, monitors, base, le, sliding, input, shaken] = x;
     Json& m = r.metrics;
     // ---- run-out of the toe of a slope: how far the deposit front advanced beyond the toe
     // over the ground in front of it. Columns of width dx from the toe outwards count as
