@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -16,6 +15,7 @@
 #include "cli.hpp"
 #include "seisph/decomposition.hpp"
 #include "seisph/errors.hpp"
+#include "seisph/output.hpp"
 
 namespace seisph::cli {
 namespace {
@@ -54,14 +54,6 @@ Slope make_slope(double n_target) {
             }
     }
     return s;
-}
-
-double peak_rss_bytes() {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::stod(line.substr(6));
-    return NAN;
 }
 
 std::string fmtd(const char* f, double v) {
@@ -190,7 +182,7 @@ int cmd_decompose(const std::vector<std::string>& args) {
                   << fmtd("%.1f", t_halo) << " |\n"
                   << std::flush;
     }
-    std::cout << "\npeak memory " << fmtd("%.2f", peak_rss_bytes() / (1 << 30)) << " GiB\n";
+    std::cout << "\npeak memory " << fmtd("%.2f", static_cast<double>(peak_rss_bytes()) / (1 << 30)) << " GiB\n";
     return 0;
 }
 
