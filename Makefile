@@ -17,7 +17,7 @@ PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program
 # The fuzz target only: clang with libFuzzer (in libclang-rt-14-dev) and its OpenMP runtime.
 FUZZ_PACKAGES = clang clang-14 libclang-rt-14-dev libomp-14-dev
 
-.PHONY: deps fuzz-deps format-deps configure build test test-fast demo bench test-sanitize fuzz format format-check clean
+.PHONY: deps fuzz-deps format-deps configure build test test-fast demo bench test-sanitize fuzz format format-check clean readme-keys
 
 deps:
 	@missing=""; for p in $(PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -54,6 +54,15 @@ test: build
 # The suites that simulate little (ctest label "fast"): the loop while working.
 test-fast: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) -L fast
+
+# README's key reference (between its "seisph describe --markdown" markers), regenerated from
+# the core schema (core/src/schema.cpp); unit_tests checks that the two agree.
+readme-keys: build
+	$(BUILD)/bin/seisph describe --markdown > $(BUILD)/keys.md
+	awk -v f=$(BUILD)/keys.md '/<!-- seisph describe --markdown: begin -->/ { print; print ""; \
+	  while ((getline l < f) > 0) print l; print ""; skip = 1; next } \
+	  /<!-- seisph describe --markdown: end -->/ { skip = 0 } !skip' README.md > README.md.new
+	mv README.md.new README.md
 
 demo: build
 	$(BUILD)/bin/seisph run configs/demo/slope_shaken.toml --out runs/demo --force

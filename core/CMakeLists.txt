@@ -33,6 +33,7 @@ set(SEISPH_CORE_SOURCES
   src/post/slip_surface.cpp
   src/post/toe_runout.cpp
   src/registry.cpp
+  src/schema.cpp
   src/suite_stats.cpp
   src/sweep.cpp
   src/verify.cpp

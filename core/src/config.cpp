@@ -17,6 +17,7 @@
 #include "seisph/errors.hpp"
 #include "seisph/geometry.hpp"
 #include "seisph/registry.hpp"
+#include "seisph/schema.hpp"
 
 namespace seisph {
 
@@ -90,35 +91,32 @@ void apply_override(toml::table& root, const Override& o) {
     parent->insert_or_assign(last, *parsed.get("v"));
 }
 
-// ---- declarations of the core's own keys ---------------------------------------------------
+// ---- the core's own keys: declared in schema.cpp, read here ------------------------------
 
-ParamSpec positive(std::string name, std::string unit, std::optional<double> def, std::string doc) {
-    auto s = real_param(std::move(name), std::move(unit), def, std::move(doc));
-    s.range(0, INFINITY, true);
+using schema::key;
+
+/// A declared key with a default that depends on the case (schema::Key::default_text).
+ParamSpec with_default(ParamSpec s, ParamValue v) {
+    s.fallback = std::move(v);
     return s;
 }
 
+/// The plain sections: a loop over their declarations.
+ParamValues read_section(TableReader& r, std::string_view section) {
+    return r.params(schema::section_specs(section));
+}
+
 void read_discretisation(TableReader r, Case& c) {
-    c.dx = r.real(positive("spacing", "m", std::nullopt, "initial particle spacing dx"));
-    c.h_factor = r.real(real_param("h_factor", "-", 1.2, "smoothing length h = h_factor * spacing")
-                            .range(1.0, 2.0));
-    c.kernel = kernel_from_name(r.string(string_param(
-        "kernel", "cubic_spline", {"cubic_spline", "wendland_c2"}, "smoothing kernel")));
-    c.skin_factor = r.real(
-        real_param("skin", "-", 0.1, "Verlet skin of the neighbour lists, as a fraction of h")
-            .range(0.0, 1.0));
-    c.gradient_correction =
-        r.boolean(bool_param("gradient_correction", true,
-                             "velocity gradient with the corrected kernel gradient (exact for "
-                             "linear fields at free surfaces); "
-                             "false = the paper's plain SPH sum"));
-    c.momentum_correction = r.boolean(
-        bool_param("momentum_correction", false,
-                   "stress term of the momentum equation with the corrected kernel gradient, "
-                   "sum_j m_j (sigma_i C_i^-1 / rho_i^2 + sigma_j C_j^-1 / rho_j^2) grad W_ij "
-                   "(conserves linear momentum): "
-                   "free-surface rows then feel the stress gradient the velocity gradient measures "
-                   "(bending)"));
+    const ParamValues v = read_section(r, "discretisation");
+    c.dx = v.real("spacing");
+    c.h_factor = v.real("h_factor");
+    c.kernel = kernel_from_name(v.string("kernel"));
+    c.skin_factor = v.real("skin");
+    c.gradient_correction = v.boolean("gradient_correction");
+    c.momentum_correction = v.boolean("momentum_correction");
+    c.second_order_correction = v.boolean("second_order_correction");
+    c.jitter = v.real("jitter");
+    c.jitter_seed = v.integer("jitter_seed");
     if (c.momentum_correction && !c.gradient_correction)
         c.warnings.push_back(
             r.where("momentum_correction") + ": " + r.key_path("momentum_correction") +
@@ -126,45 +124,28 @@ void read_discretisation(TableReader r, Case& c) {
             " = false: the corrected momentum term is the adjoint of the corrected velocity "
             "gradient only, so with the plain gradient the forces' power is not the stress "
             "power at free surfaces; set both to true (or both to false, the paper's plain SPH)");
-    c.second_order_correction = r.boolean(bool_param(
-        "second_order_correction", false,
-        "subtract the corrected gradient's second-order bias, L - T : grad L / 2 with T = sum_j "
-        "V_j (x_j - x_i)^2 "
-        "C_i^-T grad W_ij (zero in a regular bulk; at a free surface the first-order gradient is "
-        "that of a point "
-        "about 0.3 dx inside), with its adjoint in the momentum term; costs two more pair passes"));
     if (c.second_order_correction && !c.momentum_correction)
         r.fail("second_order_correction", "true needs " + r.key_path("momentum_correction") +
                                               " = true: its adjoint, which keeps the stiffness "
                                               "symmetric, is part of the corrected momentum term");
-    c.jitter = r.real(
-        real_param("jitter", "-", 0.0, "random initial position offsets, fraction of spacing")
-            .range(0, 0.2));
-    c.jitter_seed = r.integer(int_param("jitter_seed", 1, "seed of the jitter").range(0, 1e15));
     r.finish();
 }
 
 void read_physics(TableReader r, Case& c) {
-    Vec g{};
-    g[kDim - 1] = -9.81;
-    c.gravity = r.vec(reals_param("gravity", "m/s^2", std::vector<double>(g.begin(), g.end()), kDim,
-                                  "gravitational acceleration"));
+    c.gravity = r.vec(key("physics", "gravity"));
     auto av = r.table("artificial_viscosity");
-    c.av_alpha = av.real(
-        real_param("alpha", "-", 0.1, "Monaghan artificial viscosity, linear term").range(0, 10));
-    c.av_beta = av.real(
-        real_param("beta", "-", 0.0, "Monaghan artificial viscosity, quadratic term").range(0, 10));
+    const ParamValues v = read_section(av, "physics.artificial_viscosity");
+    c.av_alpha = v.real("alpha");
+    c.av_beta = v.real("beta");
     av.finish();
     r.finish();
 }
 
 void read_time(TableReader r, Case& c) {
-    c.cfl = r.real(real_param("cfl", "-", 0.2, "dt <= cfl * h / (c_p + |v|max)").range(0, 1, true));
-    c.force_cfl = r.real(
-        real_param("force_cfl", "-", 0.25, "dt <= force_cfl * sqrt(h / |a|max)").range(0, 1, true));
+    c.cfl = r.real(key("time", "cfl"));
+    c.force_cfl = r.real(key("time", "force_cfl"));
     if (r.has("dt"))
-        c.fixed_dt = r.real(positive("dt", "s", std::nullopt,
-                                     "fixed time step (checked against the stable limit)"));
+        c.fixed_dt = r.real(key("time", "dt"));
     else
         r.accept("dt");
     r.finish();
@@ -283,6 +264,40 @@ std::string domain_miss(const std::string& body, const Vec& p, const Vec& lo, co
     os << " m): every body must lie inside [domain]; move the body or widen the domain";
     return os.str();
 }
+/// A table of plugin instances, [SECTION.NAME] type = "<plugin>" and the plugin's parameters.
+struct PluginTable {
+    std::string name, type;
+    ParamValues params;
+};
+std::vector<PluginTable> read_plugin_tables(TableReader& top, const toml::table& root,
+                                            const std::string& section, PluginKind kind,
+                                            Registry& registry, const std::string& what) {
+    auto all = top.table(section);
+    const auto names = table_keys(root.get(section));
+    std::vector<PluginTable> out;
+    for (const auto& name : names) {
+        auto r = all.table(name);
+        PluginTable t;
+        t.name = name;
+        t.type = r.string(key(section + ".NAME", "type"));
+        try {
+            registry.load(t.type);
+        } catch (const PluginError& e) {
+            throw InputError(r.where("type") + ": " + r.key_path("type") + " = \"" + t.type +
+                             "\": " + e.what());
+        }
+        const auto& d = registry.describe(t.type);
+        if (d.kind != kind)
+            r.fail("type",
+                   "\"" + t.type + "\" is a " + plugin_kind_name(d.kind) + " plugin, not " + what);
+        t.params = r.params(d.params);
+        r.finish();
+        out.push_back(std::move(t));
+    }
+    all.finish(names);
+    return out;
+}
+
 }  // namespace
 
 Case parse_case(const std::string& text, const std::string& source,
@@ -306,8 +321,7 @@ Case parse_case(const std::string& text, const std::string& source,
         auto r = top.table("case");
         // The spatial dimension first: a case for the other dimension is not read further by
         // this core (the command line runs it in the core of its dimension).
-        const auto dim = r.integer(
-            int_param("dimension", 2, "spatial dimension: 2 (plane strain) or 3").range(2, 3));
+        const auto dim = r.integer(key("case", "dimension"));
         if (dim != kDim)
             throw DimensionError(static_cast<int>(dim),
                                  source + ": case.dimension = " + std::to_string(dim) +
@@ -315,7 +329,7 @@ Case parse_case(const std::string& text, const std::string& source,
                                      "D and this seisph core is " + std::to_string(kDim) +
                                      "D (seisph runs a case in the core of its [case] dimension)");
         std::string stem = std::filesystem::path(source).stem().string();
-        c.name = r.string(string_param("name", stem.empty() ? "case" : stem, {}, "case name"));
+        c.name = r.string(with_default(key("case", "name"), stem.empty() ? "case" : stem));
         // The name is the default output folder runs/<name>: it must stay one folder inside runs/.
         // A control character (a NUL cuts the path and the messages short) is shown escaped.
         std::string shown;
@@ -347,7 +361,7 @@ Case parse_case(const std::string& text, const std::string& source,
                     " at position " + std::to_string(control);
             r.fail("name", why);
         }
-        r.string(string_param("description", "", {}, "free text"));
+        r.string(key("case", "description"));
         r.finish();
     }
     read_discretisation(top.table("discretisation", true), c);
@@ -375,20 +389,17 @@ Case parse_case(const std::string& text, const std::string& source,
         TableReader r(stages_arr->get(i)->as_table(), "stages[" + std::to_string(i) + "]", &out,
                       source);
         StageCase s;
-        s.name = r.string(string_param("name", "stage" + std::to_string(i + 1), {}, "stage name"));
-        s.duration = r.real(positive("duration", "s", std::nullopt, "simulated time of the stage"));
+        s.name = r.string(with_default(key("stages[i]", "name"), "stage" + std::to_string(i + 1)));
+        s.duration = r.real(key("stages[i]", "duration"));
         r.accept("damping");
         if (const auto* d = r.node("damping")) {
             if (auto str = d->value<std::string>()) {
-                if (*str != "critical")
+                if (*str != key("stages[i]", "damping", "a word").choices.at(0))
                     r.fail("damping", "\"" + *str + "\": expected a number (1/s) or \"critical\"");
                 s.damping_critical = true;
                 out.insert("damping", "critical");
             } else {
-                s.damping = r.real(
-                    real_param("damping", "1/s", 0.0,
-                               "mass-proportional damping: a -= damping * v (quasi-static stages)")
-                        .range(0, INFINITY));
+                s.damping = r.real(key("stages[i]", "damping", "a number"));
             }
         } else {
             out.insert("damping", 0.0);
@@ -408,9 +419,7 @@ Case parse_case(const std::string& text, const std::string& source,
             auto ry = r.table("rayleigh");
             RayleighCase& rc = s.rayleigh;
             rc.on = true;
-            rc.ratio = ry.real(
-                real_param("ratio", "-", std::nullopt, "damping ratio xi at the two frequencies")
-                    .range(0, 1, true, true));
+            rc.ratio = ry.real(key("stages[i].rayleigh", "ratio"));
             ry.accept("frequencies");
             const toml::node* fn = ry.node("frequencies");
             if (!fn || fn->value<std::string>()) {
@@ -418,44 +427,29 @@ Case parse_case(const std::string& text, const std::string& source,
                     ry.fail("frequencies", "\"" + *fn->value<std::string>() +
                                                "\": expected [f_a, f_b] (Hz) or \"auto\"");
                 rc.auto_frequencies = true;
-                ry.string(string_param("frequencies", "auto", {"auto"},
-                                       "\"auto\": f1 of the model and multiple * f1 (or give "
-                                       "[f_a, f_b] in Hz)"));
-                rc.multiple = ry.real(
-                    real_param("multiple", "-", 3.0,
-                               "frequencies = \"auto\": f_a = f1 of the model (seisph check's "
-                               "T1), f_b = multiple * f1")
-                        .range(1, 100, false, false));
+                ry.string(key("stages[i].rayleigh", "frequencies", "a word"));
+                rc.multiple =
+                    ry.real(key("stages[i].rayleigh", "multiple", "frequencies = \"auto\""));
             } else {
                 if (ry.has("multiple"))
                     ry.fail("multiple",
                             "only with frequencies = \"auto\" (the frequencies are "
                             "given)");
-                const auto f = ry.reals(reals_param(
-                    "frequencies", "Hz", std::nullopt, 2,
-                    "the two frequencies [f_a, f_b] at which the damping ratio is `ratio`"));
+                const auto f = ry.reals(key("stages[i].rayleigh", "frequencies", "a list"));
                 if (!(f[0] > 0) || !std::isfinite(f[1]) || !(f[1] >= f[0]))
                     ry.fail("frequencies", "expected 0 < f_a <= f_b (Hz), got [" +
                                                format_value(f[0]) + ", " + format_value(f[1]) +
                                                "]");
                 rc.f_a = f[0], rc.f_b = f[1];
             }
-            rc.stiffness_elastic =
-                ry.string(string_param(
-                    "stiffness", "elastic", {"elastic", "total"},
-                    "the strain rate the stiffness part beta_K K acts on: \"elastic\" (the "
-                    "elastic part, C^-1 of the co-rotational stress rate, so plastic flow is not "
-                    "resisted) or \"total\" (the whole strain rate D, as a linear model's)")) ==
-                "elastic";
+            rc.stiffness_elastic = ry.string(key("stages[i].rayleigh", "stiffness")) == "elastic";
             ry.finish();
         }
-        s.reset_displacement = r.boolean(bool_param(
-            "reset_displacement", false, "measure displacement from the end of this stage"));
+        s.reset_displacement = r.boolean(key("stages[i]", "reset_displacement"));
         // ground_motion = "NAME" ("" = none) or ["H", "V", ...]: the base moves with their sum.
         if (const toml::node* gm = r.node("ground_motion"); gm && gm->is_array()) {
-            const auto v = std::get<std::vector<std::string>>(r.value(
-                strings_param("ground_motion", std::nullopt, {},
-                              "names of [ground_motions.NAME] tables shaking the base together")));
+            const auto v = std::get<std::vector<std::string>>(
+                r.value(key("stages[i]", "ground_motion", "a list")));
             if (v.empty()) r.fail("ground_motion", "an empty list: give \"\" for no shaking");
             for (std::size_t k = 0; k < v.size(); ++k) {
                 if (v[k].empty())
@@ -466,17 +460,10 @@ Case parse_case(const std::string& text, const std::string& source,
             }
             s.ground_motions = v;
         } else {
-            const std::string one = r.string(
-                string_param("ground_motion", "", {},
-                             "name of a [ground_motions.NAME] table shaking the base in this "
-                             "stage, or a list of names whose sum does"));
+            const std::string one = r.string(key("stages[i]", "ground_motion", "a name"));
             if (!one.empty()) s.ground_motions.push_back(one);
         }
-        s.stop_at_rest = r.real(
-            real_param("stop_at_rest", "-", 0.0,
-                       "end the stage once the soil's kinetic energy stays below this fraction "
-                       "of its stage peak for half a fundamental period (0 = off)")
-                .range(0, 1, false, true));
+        s.stop_at_rest = r.real(key("stages[i]", "stop_at_rest"));
         if (s.stop_at_rest > 0 && s.shaken())
             r.fail("stop_at_rest",
                    std::string("a stage with a ground motion (ground_motion = \"")
@@ -504,9 +491,8 @@ Case parse_case(const std::string& text, const std::string& source,
         auto r = mats.table(name);
         MaterialCase m;
         m.name = name;
-        m.model =
-            r.string(string_param("model", std::nullopt, {}, "constitutive model (a plugin name)"));
-        m.density = r.real(positive("density", "kg/m^3", std::nullopt, "mass density"));
+        m.model = r.string(key("materials.NAME", "model"));
+        m.density = r.real(key("materials.NAME", "density"));
         std::set<std::string> used{m.model};
         for (const auto& s : c.stages)
             if (auto it = s.models.find(name); it != s.models.end()) used.insert(it->second);
@@ -588,40 +574,34 @@ Case parse_case(const std::string& text, const std::string& source,
             auto r = bodies.table(name);
             BodyCase b;
             b.name = name;
-            b.material = r.string(string_param("material", std::nullopt, {}, "material name"));
+            b.material = r.string(key("bodies.NAME", "material"));
             if (c.material_index(b.material) < 0) {
                 std::string msg = "\"" + b.material + "\": no such material";
                 if (auto near = nearest_name(b.material, mat_names); !near.empty())
                     msg += " (did you mean '" + near + "'?)";
                 r.fail("material", msg);
             }
-            const std::string shape = r.string(
-                string_param("shape", "rectangle", {"rectangle", "polygon", "slope"}, "geometry"));
+            const std::string shape = r.string(key("bodies.NAME", "shape"));
             if (kDim == 3 && shape != "rectangle")
                 r.fail("shape", "\"" + shape +
                                     "\" is 2D only: 3D bodies are boxes for now (shape = "
                                     "\"rectangle\" with min and max of three numbers)");
             if (shape == "slope") {
                 // A generated slope (issue 5): toe on the left, see seisph/geometry.hpp.
-                const double H =
-                    r.real(positive("height", "m", std::nullopt, "height of the slope face"));
-                auto ang = real_param("angle", "deg", std::nullopt, "inclination of the face");
-                ang.range(0, 90, true, true);
-                const double beta = r.real(ang) * std::numbers::pi / 180.0;
+                const std::string_view slope = "shape = \"slope\"";
+                const double H = r.real(key("bodies.NAME", "height", slope));
+                const double beta =
+                    r.real(key("bodies.NAME", "angle", slope)) * std::numbers::pi / 180.0;
                 const double crest =
-                    r.real(positive("crest_length", "m", 2.0 * H, "level ground behind the crest"));
-                const double toe =
-                    r.real(real_param("toe_length", "m", H, "level ground in front of the toe")
-                               .range(0, INFINITY));
-                const double base = r.real(
-                    real_param("base_thickness", "m", 0.0, "soil layer under the whole model")
-                        .range(0, INFINITY));
-                const double x0 = r.real(real_param("x0", "m", 0.0, "x of the model's left edge"));
+                    r.real(with_default(key("bodies.NAME", "crest_length", slope), 2.0 * H));
+                const double toe = r.real(with_default(key("bodies.NAME", "toe_length", slope), H));
+                const double base = r.real(key("bodies.NAME", "base_thickness", slope));
+                const double x0 = r.real(key("bodies.NAME", "x0", slope));
                 b.polygon = slope_polygon(H, beta, crest, toe, base, x0);
                 b.slope = SlopeShape{H, beta, crest, toe, base, x0};
             } else if (shape == "rectangle") {
-                const Vec lo = r.vec(reals_param("min", "m", std::nullopt, kDim, "lower corner"));
-                const Vec hi = r.vec(reals_param("max", "m", std::nullopt, kDim, "upper corner"));
+                const Vec lo = r.vec(key("bodies.NAME", "min", "shape = \"rectangle\""));
+                const Vec hi = r.vec(key("bodies.NAME", "max", "shape = \"rectangle\""));
                 for (int d = 0; d < kDim; ++d)
                     if (!(hi[d] > lo[d])) r.fail("max", "must exceed min in every coordinate");
                 if constexpr (kDim == 2)
@@ -662,64 +642,25 @@ Case parse_case(const std::string& text, const std::string& source,
                            " m; at most 1e9, within 1e15 spacings of the origin, fit in memory and "
                            "in the "
                            "lattice indices: enlarge the spacing or shrink or move the body");
-            b.velocity = r.vec(reals_param("velocity", "m/s", std::vector<double>(kDim, 0.0), kDim,
-                                           "initial velocity"));
+            b.velocity = r.vec(key("bodies.NAME", "velocity"));
             r.finish();
             c.bodies.push_back(std::move(b));
         }
         bodies.finish(names);
     }
 
-    // boundaries: [boundaries.NAME] type = plugin
+    // boundaries and ground motions: [boundaries.NAME] / [ground_motions.NAME] type = plugin
+    for (auto& b :
+         read_plugin_tables(top, root, "boundaries", PluginKind::boundary, registry, "a boundary"))
+        c.boundaries.push_back({b.name, b.type, std::move(b.params)});
     {
-        auto bnds = top.table("boundaries");
-        const auto names = table_keys(root.get("boundaries"));
-        for (const auto& name : names) {
-            auto r = bnds.table(name);
-            BoundaryCase b;
-            b.name = name;
-            b.type = r.string(string_param("type", std::nullopt, {}, "boundary plugin name"));
-            try {
-                registry.load(b.type);
-            } catch (const PluginError& e) {
-                throw InputError(r.where("type") + ": " + r.key_path("type") + " = \"" + b.type +
-                                 "\": " + e.what());
-            }
-            const auto& d = registry.describe(b.type);
-            if (d.kind != PluginKind::boundary)
-                r.fail("type", "\"" + b.type + "\" is a " + plugin_kind_name(d.kind) +
-                                   " plugin, not a boundary");
-            b.params = r.params(d.params);
-            r.finish();
-            c.boundaries.push_back(std::move(b));
+        const auto named = read_plugin_tables(
+            top, root, "ground_motions", PluginKind::ground_motion, registry, "a ground motion");
+        std::vector<std::string> names;
+        for (auto& g : named) {
+            names.push_back(g.name);
+            c.ground_motions.push_back({g.name, g.type, std::move(g.params)});
         }
-        bnds.finish(names);
-    }
-
-    // ground motions: [ground_motions.NAME] type = plugin
-    {
-        auto gms = top.table("ground_motions");
-        const auto names = table_keys(root.get("ground_motions"));
-        for (const auto& name : names) {
-            auto r = gms.table(name);
-            GroundMotionCase g;
-            g.name = name;
-            g.type = r.string(string_param("type", std::nullopt, {}, "ground-motion plugin name"));
-            try {
-                registry.load(g.type);
-            } catch (const PluginError& e) {
-                throw InputError(r.where("type") + ": " + r.key_path("type") + " = \"" + g.type +
-                                 "\": " + e.what());
-            }
-            const auto& d = registry.describe(g.type);
-            if (d.kind != PluginKind::ground_motion)
-                r.fail("type", "\"" + g.type + "\" is a " + plugin_kind_name(d.kind) +
-                                   " plugin, not a ground motion");
-            g.params = r.params(d.params);
-            r.finish();
-            c.ground_motions.push_back(std::move(g));
-        }
-        gms.finish(names);
         for (std::size_t i = 0; i < c.stages.size(); ++i)
             for (const std::string& gm : c.stages[i].ground_motions) {
                 if (std::find(names.begin(), names.end(), gm) != names.end()) continue;
@@ -735,37 +676,24 @@ Case parse_case(const std::string& text, const std::string& source,
     // numerical stabilisation
     {
         auto r = top.table("stabilisation");
+        const ParamValues v = read_section(r, "stabilisation");
         auto& st = c.stabilisation;
-        const std::string as =
-            r.string(string_param("artificial_stress", "auto", {"auto", "on", "off"},
-                                  "Monaghan/Gray artificial stress against the tensile instability "
-                                  "(auto: on when a model declares tension)"));
-        st.artificial_stress = as == "on" ? Switch::on : as == "off" ? Switch::off : Switch::automatic;
-        st.as_epsilon = r.real(
-            real_param("artificial_stress_epsilon", "-", 0.3, "epsilon of the artificial stress")
-                .range(0, 1));
-        st.as_n = r.real(real_param("artificial_stress_n", "-", 0.0,
-                                    "exponent n of f = W(r)/W(dx); 0 = W(0)/W(dx)")
-                             .range(0, 10));
-        const std::string form = r.string(
-            string_param("artificial_stress_form", "gray", {"gray", "consistent"},
-                         "gray: f^n (R_i + R_j) (Gray et al. 2001), which also softens a smoothly "
-                         "stressed body in tension by epsilon kappa; consistent: (f^n - kappa) "
-                         "(R_i + R_j), no force from a linear stress field"));
-        st.as_form = form == "consistent" ? ArtificialStressForm::consistent : ArtificialStressForm::gray;
-        const std::string reg = r.string(
-            string_param("stress_regularisation", "auto", {"auto", "mls", "shepard", "off"},
-                         "stress filter every regularisation_every steps (auto: MLS when a "
-                         "model declares plastic flow)"));
+        const std::string& as = v.string("artificial_stress");
+        st.artificial_stress = as == "on"    ? Switch::on
+                               : as == "off" ? Switch::off
+                                             : Switch::automatic;
+        st.as_epsilon = v.real("artificial_stress_epsilon");
+        st.as_n = v.real("artificial_stress_n");
+        st.as_form = v.string("artificial_stress_form") == "consistent"
+                         ? ArtificialStressForm::consistent
+                         : ArtificialStressForm::gray;
+        const std::string& reg = v.string("stress_regularisation");
         st.regularisation = reg == "mls"       ? Regularisation::mls
                             : reg == "shepard" ? Regularisation::shepard
                             : reg == "off"     ? Regularisation::off
                                                : Regularisation::automatic;
-        st.regularisation_every = static_cast<int>(
-            r.integer(int_param("regularisation_every", 40, "steps between stress regularisations")
-                          .range(1, 100000)));
-        st.xsph = r.real(
-            real_param("xsph", "-", 0.0, "XSPH velocity smoothing epsilon (0 = off)").range(0, 1));
+        st.regularisation_every = static_cast<int>(v.integer("regularisation_every"));
+        st.xsph = v.real("xsph");
         r.finish();
     }
 
@@ -779,34 +707,26 @@ Case parse_case(const std::string& text, const std::string& source,
     // initial conditions
     {
         auto r = top.table("initial");
-        c.initial.stress =
-            r.string(string_param("stress", "zero", {"zero", "k0"},
-                                  "initial stress: zero, or geostatic with sigma_h = K0 sigma_v"));
+        c.initial.stress = r.string(key("initial", "stress"));
         if (r.has("k0"))
-            c.initial.k0 =
-                r.real(real_param("k0", "-", std::nullopt, "K0 (default nu/(1-nu))").range(0, 10));
+            c.initial.k0 = r.real(key("initial", "k0"));
         else
             r.accept("k0");
         if (r.has("velocity_pulse")) {
             auto p = r.table("velocity_pulse");
             c.initial.pulse = true;
-            const std::string axis = p.string(
-                string_param("axis", "x", {"x", "y", "z"}, "direction the pulse varies along"));
+            const std::string axis = p.string(key("initial.velocity_pulse", "axis"));
             c.initial.pulse_axis = axis[0] - 'x';
             if (c.initial.pulse_axis >= kDim)
                 p.fail("axis", "\"" + axis + "\": no such axis in this dimension");
-            const std::string comp = p.string(string_param(
-                "component", axis, {"x", "y", "z"},
-                "velocity component (default the axis: a P wave; across it: an S wave)"));
+            const std::string comp =
+                p.string(with_default(key("initial.velocity_pulse", "component"), axis));
             c.initial.pulse_component = comp[0] - 'x';
             if (c.initial.pulse_component >= kDim)
                 p.fail("component", "\"" + comp + "\": no such axis in this dimension");
-            c.initial.pulse_centre =
-                p.real(real_param("centre", "m", std::nullopt, "centre of the Gaussian pulse"));
-            c.initial.pulse_width =
-                p.real(positive("width", "m", std::nullopt, "standard deviation of the pulse"));
-            c.initial.pulse_amplitude =
-                p.real(real_param("amplitude", "m/s", std::nullopt, "peak velocity"));
+            c.initial.pulse_centre = p.real(key("initial.velocity_pulse", "centre"));
+            c.initial.pulse_width = p.real(key("initial.velocity_pulse", "width"));
+            c.initial.pulse_amplitude = p.real(key("initial.velocity_pulse", "amplitude"));
             p.finish();
         } else {
             r.accept("velocity_pulse");
@@ -814,12 +734,10 @@ Case parse_case(const std::string& text, const std::string& source,
         if (r.has("cantilever_mode")) {
             auto p = r.table("cantilever_mode");
             c.initial.cantilever = true;
-            c.initial.cantilever_clamp_x =
-                p.real(real_param("clamp_x", "m", 0.0, "x of the clamped end"));
-            c.initial.cantilever_length =
-                p.real(positive("length", "m", std::nullopt, "free length L"));
-            c.initial.cantilever_amplitude =
-                p.real(real_param("amplitude", "m/s", std::nullopt, "V_f c_0 (Gray et al. 2001)"));
+            const ParamValues v = read_section(p, "initial.cantilever_mode");
+            c.initial.cantilever_clamp_x = v.real("clamp_x");
+            c.initial.cantilever_length = v.real("length");
+            c.initial.cantilever_amplitude = v.real("amplitude");
             p.finish();
         } else {
             r.accept("cantilever_mode");
@@ -833,8 +751,7 @@ Case parse_case(const std::string& text, const std::string& source,
         const auto names = table_keys(root.get("monitors"));
         for (const auto& name : names) {
             auto r = mons.table(name);
-            c.monitors.push_back(
-                {name, r.vec(reals_param("position", "m", std::nullopt, kDim, "monitor point"))});
+            c.monitors.push_back({name, r.vec(key("monitors.NAME", "position"))});
             r.finish();
         }
         mons.finish(names);
@@ -843,43 +760,21 @@ Case parse_case(const std::string& text, const std::string& source,
     // output
     {
         auto r = top.table("output");
-        c.output.snapshot_interval =
-            r.real(real_param("snapshot_interval", "s", 0.0,
-                              "simulated time between VTK snapshots (0 = final only)")
-                       .range(0, INFINITY));
-        c.output.monitor_interval =
-            r.real(real_param("monitor_interval", "s", 1e-3,
-                              "simulated time between monitor samples (0 = every step)")
-                       .range(0, INFINITY));
-        c.output.png_field =
-            r.string(string_param("png_field", "displacement",
-                                  {"displacement", "ux", "uy", "vx", "vy", "speed", "density",
-                                   "sxx", "syy", "szz", "sxy", "pressure", "eps_p"},
-                                  "field that colours the final-state picture"));
-        c.output.particles_csv =
-            r.boolean(bool_param("particles_csv", true, "write particles/final.csv"));
-        c.output.checkpoint_interval =
-            r.real(real_param("checkpoint_interval", "s", 0.0,
-                              "simulated time between checkpoints (RUN_DIR/checkpoint.bin, "
-                              "for seisph run --resume); 0 = off")
-                       .range(0, INFINITY));
-        c.output.checkpoint_wall_s =
-            r.real(real_param("checkpoint_wall_s", "s", 0.0,
-                              "wall-clock time between checkpoints; 0 = off")
-                       .range(0, INFINITY));
+        const ParamValues v = read_section(r, "output");
+        c.output.snapshot_interval = v.real("snapshot_interval");
+        c.output.monitor_interval = v.real("monitor_interval");
+        c.output.png_field = v.string("png_field");
+        c.output.particles_csv = v.boolean("particles_csv");
+        c.output.checkpoint_interval = v.real("checkpoint_interval");
+        c.output.checkpoint_wall_s = v.real("checkpoint_wall_s");
         r.finish();
     }
 
     // verification
     {
         auto r = top.table("verification");
-        c.verification.kind =
-            r.string(string_param("kind", "none",
-                                  {"none", "geostatic", "p_wave", "s_wave", "cantilever_period",
-                                   "harmonic_amplification", "resonance"},
-                                  "closed-form check run after the case"));
-        c.verification.tolerance =
-            r.real(real_param("tolerance", "-", 0.02, "relative error allowed").range(0, 1, true));
+        c.verification.kind = r.string(key("verification", "kind"));
+        c.verification.tolerance = r.real(key("verification", "tolerance"));
         auto check_monitors = [&] {
             for (const auto& n : c.verification.monitors) {
                 bool found = false;
@@ -890,15 +785,14 @@ Case parse_case(const std::string& text, const std::string& source,
             }
         };
         if (c.verification.kind == "p_wave" || c.verification.kind == "s_wave") {
-            auto m = r.value(
-                strings_param("monitors", std::nullopt, {}, "two monitors along the wave path"));
+            auto m = r.value(key("verification", "monitors", "kind = \"p_wave\" or \"s_wave\""));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
             if (c.verification.monitors.size() != 2)
                 r.fail("monitors", "expected exactly two monitor names");
             check_monitors();
         } else if (c.verification.kind == "harmonic_amplification") {
-            auto m =
-                r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the surface"));
+            auto m = r.value(key("verification", "monitors",
+                                 "kind = \"harmonic_amplification\" or \"resonance\""));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
             if (c.verification.monitors.size() != 1)
                 r.fail("monitors", "expected one monitor name");
@@ -918,8 +812,8 @@ Case parse_case(const std::string& text, const std::string& source,
                        "\"harmonic_amplification\" needs a stage that shakes the base with the "
                        "harmonic ground motion (set stages[i].ground_motion to it)");
         } else if (c.verification.kind == "resonance") {
-            auto m =
-                r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the surface"));
+            auto m = r.value(key("verification", "monitors",
+                                 "kind = \"harmonic_amplification\" or \"resonance\""));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
             if (c.verification.monitors.size() != 1)
                 r.fail("monitors", "expected one monitor name");
@@ -928,8 +822,7 @@ Case parse_case(const std::string& text, const std::string& source,
             for (const auto& st : c.stages) shaken = shaken || st.shaken();
             if (!shaken) r.fail("kind", "\"resonance\" needs a stage with a ground motion");
         } else if (c.verification.kind == "cantilever_period") {
-            auto m =
-                r.value(strings_param("monitors", std::nullopt, {}, "the monitor at the free end"));
+            auto m = r.value(key("verification", "monitors", "kind = \"cantilever_period\""));
             c.verification.monitors = std::get<std::vector<std::string>>(m);
             if (c.verification.monitors.size() != 1)
                 r.fail("monitors", "expected one monitor name");
@@ -942,9 +835,8 @@ Case parse_case(const std::string& text, const std::string& source,
         if (c.verification.kind == "harmonic_amplification" || c.verification.kind == "resonance") {
             const bool freq = c.verification.kind == "resonance";
             c.verification.window =
-                r.reals(reals_param("window", freq ? "Hz" : "s", std::nullopt, 2,
-                                    freq ? "frequency band [f0, f1] searched for the peak"
-                                         : "time window [t0, t1] of the steady-state response"));
+                r.reals(key("verification", "window",
+                            freq ? "kind = \"resonance\"" : "kind = \"harmonic_amplification\""));
             if (!(c.verification.window[1] > c.verification.window[0]))
                 r.fail("window", "the second value must exceed the first");
             if (!(c.verification.window[0] >= 0))
@@ -974,99 +866,43 @@ Case parse_case(const std::string& text, const std::string& source,
         } else {
             r.accept("window");
         }
-        c.verification.surface_margin_h =
-            r.real(real_param("surface_margin", "h", 2.0,
-                              "geostatic: interior = farther than this many h from a surface")
-                       .range(0, 20));
-        c.verification.surface_tolerance = r.real(
-            real_param("surface_tolerance", "", 0.05,
-                       "geostatic: relative L2 error allowed within the margin of the base, its "
-                       "corners and the side walls (VERIFICATION.md A.1: 5 %)")
-                .range(0, 1));
+        c.verification.surface_margin_h = r.real(key("verification", "surface_margin"));
+        c.verification.surface_tolerance = r.real(key("verification", "surface_tolerance"));
         r.finish();
     }
 
     // post-processing
     {
         auto r = top.table("post");
-        c.post.failure_angle = r.boolean(bool_param(
-            "failure_angle", false, "report the angle of the line between moved and static soil"));
-        c.post.moved_threshold =
-            r.real(real_param("moved_threshold", "m", 0.0,
-                              "displacement that counts as moved (0 = one spacing)")
-                       .range(0, INFINITY));
-        c.post.runout_origin =
-            r.real(real_param("runout_origin", "m", 0.0, "x from which runout_m is measured"));
-        {
-            auto th = reals_param(
-                "front_thickness", "m", std::vector<double>{}, -1,
-                "deposit thicknesses at which front_at_thickness_m reports the deposit's "
-                "front (the thickness is the soil area per unit length in bins of "
-                "front_bin); runout_m is the end of the coherent mass, whose thickness "
-                "scales with the spacing");
-            th.range(0, INFINITY, true);
-            c.post.front_thickness = r.reals(th);
-        }
-        c.post.front_bin = r.real(
-            real_param("front_bin", "m", 0.0, "bin width of front_at_thickness_m (0 = 4 spacings)")
-                .range(0, INFINITY));
+        c.post.failure_angle = r.boolean(key("post", "failure_angle"));
+        c.post.moved_threshold = r.real(key("post", "moved_threshold"));
+        c.post.runout_origin = r.real(key("post", "runout_origin"));
+        c.post.front_thickness = r.reals(key("post", "front_thickness"));
+        c.post.front_bin = r.real(key("post", "front_bin"));
         if (r.has("primary_slip")) {
             // The primary slip surface: the boundary between moving and resting soil at a
             // stated time, by the speed relative to the soil's peak speed then.
             auto ps = r.table("primary_slip");
-            c.post.primary_slip_time =
-                ps.real(positive("time", "s", std::nullopt,
-                                 "time at which the line between moving and resting soil is "
-                                 "read (the first monitor sample at or after it)"));
+            c.post.primary_slip_time = ps.real(key("post.primary_slip", "time"));
             double end = 0;
             for (const auto& st : c.stages) end += st.duration;
             if (c.post.primary_slip_time > end)
                 ps.fail("time", format_value(ParamValue(c.post.primary_slip_time)) +
                                     " s is after the run's end at " +
                                     format_value(ParamValue(end)) + " s");
-            auto th = reals_param("thresholds", "-", std::vector<double>{0.05, 0.1, 0.2}, -1,
-                                  "speeds, as fractions of the soil's peak speed at that time, "
-                                  "above which soil counts as moving; one angle each");
-            th.range(0, 1, true, true);
-            c.post.primary_slip_thresholds = ps.reals(th);
+            c.post.primary_slip_thresholds = ps.reals(key("post.primary_slip", "thresholds"));
             if (c.post.primary_slip_thresholds.empty())
                 ps.fail("thresholds", "at least one threshold is needed");
             ps.finish();
         } else {
             r.accept("primary_slip");
         }
-        {
-            auto th = reals_param("thresholds", "m", std::vector<double>{0.1, 0.2, 0.3, 0.4}, -1,
-                                  "displacement thresholds of the sliding volume");
-            th.range(0, INFINITY, true);
-            c.post.thresholds = r.reals(th);
-        }
-        c.post.pga_lowpass_hz =
-            r.real(real_param("pga_lowpass_hz", "Hz", 50.0,
-                              "monitor PGA is read from monitor velocities low-passed at this "
-                              "frequency, as an accelerometer would, or at Vs / (10 dx) where "
-                              "that is lower (0 = only the latter)")
-                       .range(0, INFINITY));
-        c.post.slip_threshold =
-            r.real(real_param("slip_threshold", "m", 0.2,
-                              "the slip surface by displacement bounds the soil moved more "
-                              "than this (also the sliding-mass picture)")
-                       .range(0, INFINITY, true));
-        c.post.slip_strain =
-            r.real(real_param("slip_strain", "-", 0.0,
-                              "shear strain bounding the sheared region of the slip surface by "
-                              "strain (0 = half the 99th percentile over the soil)")
-                       .range(0, INFINITY));
-        c.post.seismic_coefficient =
-            r.real(real_param("seismic_coefficient", "-", 0.0,
-                              "horizontal seismic coefficient k_h of the pseudo-static "
-                              "Bishop factor of safety (0 = skip)")
-                       .range(0, 2, false, true));
-        c.post.magnitude =
-            r.real(real_param("magnitude", "-", 0.0,
-                              "moment magnitude of the event, for the Bray & Travasarou (2007) "
-                              "displacement predictor (0 = not given: that predictor is left out)")
-                       .range(0, 10));
+        c.post.thresholds = r.reals(key("post", "thresholds"));
+        c.post.pga_lowpass_hz = r.real(key("post", "pga_lowpass_hz"));
+        c.post.slip_threshold = r.real(key("post", "slip_threshold"));
+        c.post.slip_strain = r.real(key("post", "slip_strain"));
+        c.post.seismic_coefficient = r.real(key("post", "seismic_coefficient"));
+        c.post.magnitude = r.real(key("post", "magnitude"));
         // Published PGA amplifications at monitors (e.g. a paper's figure), reported beside the
         // run's with the difference per monitor.
         {
@@ -1086,9 +922,7 @@ Case parse_case(const std::string& text, const std::string& source,
             }
             ref.finish();
         }
-        c.post.pga_reference_source = r.string(
-            string_param("pga_amplification_reference_source", "", {},
-                         "where pga_amplification_reference comes from (shown in report.md)"));
+        c.post.pga_reference_source = r.string(key("post", "pga_amplification_reference_source"));
         r.finish();
     }
 
@@ -1106,10 +940,10 @@ Case parse_case(const std::string& text, const std::string& source,
             const double ext = std::max(hi[d] - lo[d], 1.0);
             dlo[d] = lo[d] - 2 * ext, dhi[d] = hi[d] + 2 * ext;
         }
-        c.domain_lo = r.vec(reals_param("min", "m", std::vector<double>(dlo.begin(), dlo.end()),
-                                        kDim, "lower corner of the allowed region"));
-        c.domain_hi = r.vec(reals_param("max", "m", std::vector<double>(dhi.begin(), dhi.end()),
-                                        kDim, "upper corner of the allowed region"));
+        c.domain_lo =
+            r.vec(with_default(key("domain", "min"), std::vector<double>(dlo.begin(), dlo.end())));
+        c.domain_hi =
+            r.vec(with_default(key("domain", "max"), std::vector<double>(dhi.begin(), dhi.end())));
         for (int d = 0; d < kDim; ++d)
             if (!(c.domain_hi[d] > c.domain_lo[d])) r.fail("max", "must exceed domain.min");
         // A body reaching outside would "leave the domain" at step 0: an input error.

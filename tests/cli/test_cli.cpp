@@ -187,6 +187,35 @@ TEST_CASE("--threads above the hardware threads is capped, with a warning") {
     CHECK(r.output.find("on 999 threads") == std::string::npos);
 }
 
+TEST_CASE("describe lists the core keys by section, --json and --markdown, in 2D and 3D") {
+    const Result post = seisph_cli("describe post");
+    INFO(post.output);
+    CHECK(post.code == 0);
+    CHECK(post.output.find("[post]  post-processing") != std::string::npos);
+    CHECK(post.output.find("[post.primary_slip]") != std::string::npos);
+    CHECK(post.output.find("slip_threshold: real, m, default 0.2, valid > 0") != std::string::npos);
+    CHECK(post.output.find("[output]") == std::string::npos);  // only the sections asked for
+    // a conditional key says when it is read, a case-dependent default says what it is
+    const Result bodies = seisph_cli("describe bodies");
+    CHECK(bodies.output.find("crest_length (shape = \"slope\"): real, m, default 2 * height") !=
+          std::string::npos);
+    const Result md = seisph_cli("describe --markdown stages");
+    CHECK(md.code == 0);
+    CHECK(md.output.find("| `duration` | real | s | required | > 0 |") != std::string::npos);
+    const Result js = seisph_cli("describe --json");
+    CHECK(js.code == 0);
+    CHECK(js.output.find("\"path\": \"stabilisation\"") != std::string::npos);
+    const Result bad = seisph_cli("describe postt");
+    CHECK(bad.code == 2);
+    CHECK(bad.output.find("no core section starts with \"postt\"") != std::string::npos);
+    CHECK(seisph_cli("describe --json --markdown").code == 2);
+    if (fs::exists(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.3d.so")) {
+        const Result three = seisph_cli("describe --dimension 3 physics");
+        CHECK(three.code == 0);
+        CHECK(three.output.find("default [0, 0, -9.81], valid 3 values") != std::string::npos);
+    }
+}
+
 TEST_CASE("plugins --describe prints the declared parameters") {
     const Result r = seisph_cli("plugins --describe linear_elastic");
     CHECK(r.code == 0);

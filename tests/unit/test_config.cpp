@@ -1,15 +1,20 @@
 // config.cpp: parse_case on small TOML texts. Defaults, the key path an error names,
 // degrees to radians, overrides, and the resolved case reading back as itself.
 #include <doctest/doctest.h>
+#include <toml++/toml.h>
 
 #include <cmath>
+#include <filesystem>
+#include <functional>
 #include <numbers>
+#include <set>
 #include <string>
 
 #include "../test_util.hpp"
 #include "seisph/case.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/registry.hpp"
+#include "seisph/schema.hpp"
 
 using namespace seisph;
 
@@ -190,4 +195,136 @@ TEST_CASE("config: the resolved case parses to itself (every default written out
     CHECK(again.resolved_toml == c.resolved_toml);
     CHECK(again.dx == c.dx);
     CHECK(again.bodies[0].polygon == c.bodies[0].polygon);
+}
+
+// ---- the core schema (core/src/schema.cpp, `seisph describe`) -------------------------------
+
+namespace {
+
+// The schema section of a key path in a resolved case: "bodies.slope" -> "bodies.NAME",
+// "stages[0].rayleigh" -> "stages[i].rayleigh".
+std::string section_of(const std::vector<std::string>& path) {
+    static const std::set<std::string> named = {"materials", "bodies", "boundaries",
+                                                "ground_motions", "monitors"};
+    std::string out;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+        std::string part = path[i];
+        if (i == 1 && named.count(path[0])) part = "NAME";
+        out += (out.empty() || part.front() == '[' ? "" : ".") + part;
+    }
+    return out;
+}
+
+bool declared(const std::string& section, const std::string& name) {
+    for (const auto& s : schema::sections())
+        if (s.path == section)
+            for (const auto& k : s.keys)
+                if (k.spec.name == name) return true;
+    return false;
+}
+
+}  // namespace
+
+TEST_CASE("schema: every key the parser writes for a shipped case is declared in the schema") {
+    // resolved.toml is the parser's own account of what it read (every default written out).
+    // Each of its keys must be a declared core key, or a parameter of the plugin the table
+    // names (materials' model, boundaries' and ground motions' type), or one of the sections
+    // keyed by a name (a stage's models, the published PGA references).
+    Registry registry;
+    test::use_build_plugins(registry);
+    int cases = 0, keys = 0;
+    for (const auto& e :
+         std::filesystem::recursive_directory_iterator(test::source_dir() / "configs")) {
+        if (e.path().extension() != ".toml" ||
+            e.path().string().find("/studies/") != std::string::npos)
+            continue;
+        Case c;
+        try {
+            c = load_case(e.path(), {}, registry);
+        } catch (const DimensionError&) {
+            continue;  // the 3D cases: the 3D core's (verification3d_tests parse them)
+        }
+        ++cases;
+        const toml::table t = toml::parse(c.resolved_toml);
+        std::function<void(const toml::table&, std::vector<std::string>)> walk =
+            [&](const toml::table& tab, std::vector<std::string> path) {
+                for (const auto& [k, node] : tab) {
+                    const std::string name(k.str());
+                    auto sub = path;
+                    sub.push_back(name);
+                    if (path.empty() && name == "stages") {
+                        const auto* arr = node.as_array();
+                        REQUIRE(arr);
+                        for (const auto& st : *arr) walk(*st.as_table(), {"stages", "[i]"});
+                        continue;
+                    }
+                    const bool by_name = (path.size() == 1 &&
+                                          (path[0] == "materials" || path[0] == "bodies" ||
+                                           path[0] == "boundaries" || path[0] == "ground_motions" ||
+                                           path[0] == "monitors"));
+                    if (by_name) {  // [bodies.slope]: its keys are the section's
+                        walk(*node.as_table(), sub);
+                        continue;
+                    }
+                    const std::string section = section_of(path);
+                    if (section == "stages[i].models" ||
+                        section == "post.pga_amplification_reference")
+                        continue;  // keys named by the case (a material, a monitor)
+                    if (node.is_table() && !declared(section, name)) {
+                        walk(*node.as_table(), sub);
+                        continue;
+                    }
+                    ++keys;
+                    if (declared(section, name)) continue;
+                    // a plugin's parameter: the table's model or type names the plugin
+                    bool plugin = false;
+                    if (path.size() == 2) {
+                        const auto* owner = t.at_path(path[0] + "." + path[1]).as_table();
+                        const auto* plug =
+                            owner ? owner->get(path[0] == "materials" ? "model" : "type") : nullptr;
+                        if (plug && plug->is_string())
+                            for (const auto& p :
+                                 registry.describe(*plug->value<std::string>()).params)
+                                plugin = plugin || p.name == name;
+                    }
+                    INFO(e.path().string() << ": [" << section << "] " << name);
+                    CHECK(plugin);
+                }
+            };
+        walk(t, {});
+    }
+    CHECK(cases >= 30);
+    CHECK(keys > 1000);
+}
+
+TEST_CASE("schema: a declared key is found under its condition, an undeclared one is refused") {
+    CHECK(schema::key("discretisation", "spacing").unit == "m");
+    CHECK(schema::key("stages[i]", "damping", "a number").type == ParamType::real);
+    CHECK(schema::key("stages[i]", "damping", "a word").type == ParamType::string);
+    CHECK_THROWS_AS(schema::key("stages[i]", "damping"), std::logic_error);
+    CHECK_THROWS_AS(schema::key("discretisation", "spacin"), std::logic_error);
+    CHECK_THROWS_AS(schema::section_specs("stages[i]"), std::logic_error);  // conditional keys
+    // Each section once, each unconditional key once in its section.
+    std::set<std::string> paths;
+    for (const auto& s : schema::sections()) {
+        CHECK(paths.insert(s.path).second);
+        std::set<std::string> names;
+        for (const auto& k : s.keys) {
+            INFO(s.path << "." << k.spec.name);
+            CHECK(!k.spec.doc.empty());
+            if (k.when.empty()) CHECK(names.insert(k.spec.name).second);
+        }
+    }
+}
+
+TEST_CASE("schema: README's key reference is `seisph describe --markdown`") {
+    const std::string readme = test::read_file(test::source_dir() / "README.md");
+    const std::string begin = "<!-- seisph describe --markdown: begin -->\n";
+    const std::string end = "<!-- seisph describe --markdown: end -->";
+    const auto b = readme.find(begin), e = readme.find(end);
+    REQUIRE(b != std::string::npos);
+    REQUIRE(e != std::string::npos);
+    const std::string block = readme.substr(b + begin.size(), e - b - begin.size());
+    INFO("README.md's block differs from the schema: `make readme-keys` regenerates it");
+    CHECK(block == "\n" + schema::describe_markdown() + "\n");
 }
