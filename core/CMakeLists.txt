@@ -1,9 +1,12 @@
+# Two libraries per dimension (issue 19 section 2):
+# - the SDK, libseisph-core: particles, parameters, the plugin registry, the engine and what it
+#   stands on (kernels, neighbour search, walls, ground-motion records, checkpoints). Plugins
+#   and find_package(seisph) users link it, and nothing more.
+# - the application, libseisph-app: case files (TOML), outputs, post-processing, figures,
+#   studies, benchmarks. The command line links it.
 set(SEISPH_CORE_SOURCES
-  src/bench.cpp
+  src/case.cpp
   src/checkpoint.cpp
-  src/config.cpp
-  src/config_reader.cpp
-  src/convergence.cpp
   src/csv.cpp
   src/decomposition.cpp
   src/engine.cpp
@@ -12,17 +15,24 @@ set(SEISPH_CORE_SOURCES
   src/engine_state.cpp
   src/geometry.cpp
   src/initial_conditions.cpp
-  src/intensity.cpp
-  src/json.cpp
   src/kernel.cpp
-  src/limit_equilibrium.cpp
-  src/memory.cpp
   src/motion.cpp
   src/neighbours.cpp
-  src/newmark.cpp
-  src/output.cpp
   src/params.cpp
   src/particles.cpp
+  src/registry.cpp
+  src/wall.cpp)
+set(SEISPH_APP_SOURCES
+  src/bench.cpp
+  src/config.cpp
+  src/config_reader.cpp
+  src/convergence.cpp
+  src/intensity.cpp
+  src/json.cpp
+  src/limit_equilibrium.cpp
+  src/memory.cpp
+  src/newmark.cpp
+  src/output.cpp
   src/plot.cpp
   src/post.cpp
   src/post/common.cpp
@@ -32,12 +42,10 @@ set(SEISPH_CORE_SOURCES
   src/post/monitor_motion.cpp
   src/post/slip_surface.cpp
   src/post/toe_runout.cpp
-  src/registry.cpp
   src/schema.cpp
   src/suite_stats.cpp
   src/sweep.cpp
-  src/verify.cpp
-  src/wall.cpp)
+  src/verify.cpp)
 # One core library per spatial dimension (issue 16 section 2): the same sources with
 # SEISPH_DIM=2 (libseisph-core.so) and SEISPH_DIM=3 (libseisph-core-3d.so, with
 # SEISPH_BUILD_3D), side by side in lib/. A process loads one of them (the seisph executable
@@ -50,9 +58,22 @@ function(seisph_add_core target dim output)
   target_compile_definitions(${target} PUBLIC SEISPH_DIM=${dim})
   target_link_libraries(${target}
     PUBLIC OpenMP::OpenMP_CXX
-    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json Eigen3::Eigen
-    ${CMAKE_DL_LIBS})
+    PRIVATE Boost::filesystem ZLIB::ZLIB Eigen3::Eigen ${CMAKE_DL_LIBS})
+  # Every symbol the SDK needs is in the SDK: a plugin links this library alone.
+  target_link_options(${target} PRIVATE -Wl,--no-undefined)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output})
+endfunction()
+
+# The application library of one dimension, on that dimension's core.
+function(seisph_add_app target core output)
+  add_library(${target} SHARED ${SEISPH_APP_SOURCES})
+  target_link_libraries(${target}
+    PUBLIC ${core}
+    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB
+    nlohmann_json::nlohmann_json Eigen3::Eigen)
+  target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output}
+    BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
 endfunction()
 
 # The command line of one dimension (every cli/*.cpp, cli/entry.cpp's seisph_cli_main) as a
@@ -67,11 +88,15 @@ endfunction()
 
 seisph_add_core(seisph-core 2 seisph-core)
 add_library(seisph::core ALIAS seisph-core)
-seisph_add_cli(seisph-cli seisph-core seisph-cli)
+seisph_add_app(seisph-app seisph-core seisph-app)
+add_library(seisph::app ALIAS seisph-app)
+seisph_add_cli(seisph-cli seisph-app seisph-cli)
 if(SEISPH_BUILD_3D)
   seisph_add_core(seisph-core-3d 3 seisph-core-3d)
   add_library(seisph::core-3d ALIAS seisph-core-3d)
-  seisph_add_cli(seisph-cli-3d seisph-core-3d seisph-cli-3d)
+  seisph_add_app(seisph-app-3d seisph-core-3d seisph-app-3d)
+  add_library(seisph::app-3d ALIAS seisph-app-3d)
+  seisph_add_cli(seisph-cli-3d seisph-app-3d seisph-cli-3d)
 endif()
 
 # The MPI layer (SEISPH_MPI): ghost exchange, migration, global reductions. Not yet used by the
@@ -99,13 +124,13 @@ set_target_properties(seisph-core PROPERTIES EXPORT_NAME core)
 install(TARGETS seisph-core EXPORT seisphTargets
   LIBRARY DESTINATION lib
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS seisph-cli LIBRARY DESTINATION lib)
+install(TARGETS seisph-app seisph-cli LIBRARY DESTINATION lib)
 if(SEISPH_BUILD_3D)
   set_target_properties(seisph-core-3d PROPERTIES EXPORT_NAME core-3d)
   install(TARGETS seisph-core-3d EXPORT seisphTargets
     LIBRARY DESTINATION lib
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(TARGETS seisph-cli-3d LIBRARY DESTINATION lib)
+  install(TARGETS seisph-app-3d seisph-cli-3d LIBRARY DESTINATION lib)
 endif()
 install(TARGETS seisph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/seisph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -21,12 +21,6 @@
 
 namespace seisph {
 
-int Case::material_index(const std::string& n) const {
-    for (std::size_t i = 0; i < materials.size(); ++i)
-        if (materials[i].name == n) return static_cast<int>(i);
-    return -1;
-}
-
 namespace {
 
 // ---- overrides: --set a.b[2].c=VALUE ------------------------------------------------------
