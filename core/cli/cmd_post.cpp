@@ -9,6 +9,7 @@
 
 #include "cli.hpp"
 #include "seisph/case.hpp"
+#include "seisph/csv.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/output.hpp"
 #include "seisph/post.hpp"
@@ -29,11 +30,10 @@ std::string read_text(const fs::path& f) {
 
 // particles/final.csv with the slip-surface columns replaced (or added after eps_p).
 std::string with_post_columns(const std::string& csv, const PostResult& r, const fs::path& file) {
-    std::string out;
-    out.reserve(csv.size() + r.moved.size() * 8);
+    csv::Writer w;
+    w.reserve(csv.size() + r.moved.size() * 8);
     std::size_t start = 0, row = 0, keep = 0;
     bool header = true;
-    char buf[64];
     while (start < csv.size()) {
         auto end = csv.find('\n', start);
         if (end == std::string::npos) end = csv.size();
@@ -61,20 +61,18 @@ std::string with_post_columns(const std::string& csv, const PostResult& r, const
             const auto c = line.find(',', pos);
             pos = c == std::string::npos ? line.size() + 1 : c + 1;
         }
-        out.append(line, 0, std::min(line.size(), pos - 1));
+        w.text(std::string_view(line).substr(0, std::min(line.size(), pos - 1)));
         if (header) {
-            out += ",shear_strain,sheared,moved\n";
+            w.text("shear_strain").text("sheared").text("moved").end();
             header = false;
             continue;
         }
         if (row >= r.moved.size())
             throw InputError(file.string() + ": more rows than particles read");
-        std::snprintf(buf, sizeof buf, ",%.6g,%d,%d\n", r.shear_strain[row], r.sheared[row],
-                      r.moved[row]);
-        out += buf;
+        write_post_columns(w, r.shear_strain[row], r.sheared[row], r.moved[row]);
         ++row;
     }
-    return out;
+    return w.str();
 }
 
 int cmd_post(const std::vector<std::string>& args) {

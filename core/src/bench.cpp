@@ -16,6 +16,7 @@
 
 #include "seisph/case.hpp"
 #include "seisph/convergence.hpp"
+#include "seisph/csv.hpp"
 #include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/geometry.hpp"
@@ -110,19 +111,20 @@ const std::vector<std::string>& csv_columns() {
 
 struct CsvTable {
     std::vector<std::map<std::string, std::string>> rows;
+    /// Every row under every column (a figure a slice does not measure is an empty field);
+    /// the figures are formatted where they are measured (fmt), as bench.json has them.
     std::string text() const {
-        std::string s;
+        csv::Writer w;
         const auto& cols = csv_columns();
-        for (std::size_t k = 0; k < cols.size(); ++k) s.append(k ? "," : "").append(cols[k]);
-        s += "\n";
+        w.row(cols);
         for (const auto& r : rows) {
-            for (std::size_t k = 0; k < cols.size(); ++k) {
-                const auto it = r.find(cols[k]);
-                s.append(k ? "," : "").append(it == r.end() ? "" : it->second);
+            for (const auto& c : cols) {
+                const auto it = r.find(c);
+                w.text(it == r.end() ? std::string_view() : std::string_view(it->second));
             }
-            s += "\n";
+            w.end();
         }
-        return s;
+        return w.str();
     }
 };
 

@@ -2,8 +2,10 @@
 // the number parser they all use.
 #include "seisph/csv.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "seisph/errors.hpp"
@@ -86,6 +88,75 @@ std::vector<std::string> row_fields(const std::string& line, std::size_t columns
                          std::to_string(f.size()) + " columns, the header has " +
                          std::to_string(columns));
     return f;
+}
+
+// ---- writing ---------------------------------------------------------------------------
+
+void Writer::separate() {
+    if (!row_start_) out_ += ',';
+    row_start_ = false;
+}
+
+Writer& Writer::comment(std::string_view text) {
+    out_.append("# ").append(text) += '\n';
+    return *this;
+}
+
+Writer& Writer::text(std::string_view s) {
+    separate();
+    out_.append(s);
+    return *this;
+}
+
+Writer& Writer::exact(double v) {
+    separate();
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out_.append(buf, r.ptr);
+    return *this;
+}
+
+Writer& Writer::g(double v, int digits) {
+    separate();
+    char buf[64];
+    const int n = std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    out_.append(buf, static_cast<std::size_t>(n));
+    return *this;
+}
+
+Writer& Writer::g_or_blank(double v, int digits) {
+    if (!std::isfinite(v)) return blank();
+    return g(v, digits);
+}
+
+Writer& Writer::fixed(double v, int decimals) {
+    separate();
+    char buf[400];  // %.f of 1e308 has 309 digits
+    const int n = std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+    out_.append(buf, static_cast<std::size_t>(std::min<int>(n, sizeof buf - 1)));
+    return *this;
+}
+
+Writer& Writer::integer(long long v) {
+    separate();
+    out_.append(std::to_string(v));
+    return *this;
+}
+
+Writer& Writer::blank() {
+    separate();
+    return *this;
+}
+
+Writer& Writer::row(const std::vector<std::string>& fields) {
+    for (const auto& f : fields) text(f);
+    return end();
+}
+
+Writer& Writer::end() {
+    out_ += '\n';
+    row_start_ = true;
+    return *this;
 }
 
 }  // namespace seisph::csv

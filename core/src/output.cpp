@@ -15,6 +15,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "seisph/csv.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/motion.hpp"
 #include "seisph/plot.hpp"
@@ -272,15 +273,9 @@ void RunWriter::write_vtu(const Engine& e, const fs::path& file) const {
     write_file_atomic(file, os.str());
 }
 
-namespace {
-// Shortest text that reads back as the same double: `seisph post` recomputes from the files
-// exactly what the run computed from memory.
-void append_exact(std::string& out, double v) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    out.append(buf, r.ptr);
+void write_post_columns(csv::Writer& w, double shear_strain, int sheared, int moved) {
+    w.g(shear_strain, 6).integer(sheared).integer(moved).end();
 }
-}  // namespace
 
 void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResult& post) const {
     const ParticleStore& ps = e.particles();
@@ -288,63 +283,45 @@ void RunWriter::write_csv(const Engine& e, const fs::path& file, const PostResul
                   fr = e.displacement_reference(), fv = ps.require(field::vel),
                   fs = ps.require(field::stress), frho = ps.require(field::rho);
     const FieldId fe = ps.find(field::eps_p);
-    std::string out =
-        kDim == 2 ? "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p,"
-                    "shear_strain,sheared,moved\n"
-                  : "id,kind,material,x,y,z,x0,y0,z0,ux,uy,uz,vx,vy,vz,density,sxx,syy,szz,sxy,"
-                    "sxz,syz,eps_p,shear_strain,sheared,moved\n";
-    out.reserve(ps.size() * 250);
-    char buf[512];
+    // Positions, displacements, velocities and eps_p exact (seisph post reads them back);
+    // density and stress at 7 digits, the post fields at 6.
+    csv::Writer w;
+    w.reserve(ps.size() * 250);
+    w.text(kDim == 2 ? "id,kind,material,x,y,x0,y0,ux,uy,vx,vy,density,sxx,syy,szz,sxy,eps_p,"
+                       "shear_strain,sheared,moved"
+                     : "id,kind,material,x,y,z,x0,y0,z0,ux,uy,uz,vx,vy,vz,density,sxx,syy,szz,"
+                       "sxy,sxz,syz,eps_p,shear_strain,sheared,moved")
+        .end();
     // Rows in original id order: a user comparing two runs line by line expects that.
     std::vector<std::uint32_t> by_id(ps.size());
     for (std::size_t i = 0; i < ps.size(); ++i) by_id[ps.id[i]] = static_cast<std::uint32_t>(i);
     for (std::size_t k = 0; k < by_id.size(); ++k) {
         const std::uint32_t i = by_id[k];
-        std::snprintf(buf, sizeof buf, "%u,%s,%s", ps.id[i], kind_name(ps.kind[i]),
-                      e.group_name(i).c_str());
-        out += buf;
-        if constexpr (kDim == 2) {
-            for (double v :
-                 {ps.data(fp, 0)[i], ps.data(fp, 1)[i], ps.data(f0, 0)[i], ps.data(f0, 1)[i],
-                  ps.data(fp, 0)[i] - ps.data(fr, 0)[i], ps.data(fp, 1)[i] - ps.data(fr, 1)[i],
-                  ps.data(fv, 0)[i], ps.data(fv, 1)[i]})
-                out += ',', append_exact(out, v);
-            std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i],
-                          ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i],
-                          ps.data(fs, 3)[i]);
-        } else {
-            for (FieldId f : {fp, f0})
-                for (int d = 0; d < kDim; ++d) out += ',', append_exact(out, ps.data(f, d)[i]);
-            for (int d = 0; d < kDim; ++d)
-                out += ',', append_exact(out, ps.data(fp, d)[i] - ps.data(fr, d)[i]);
-            for (int d = 0; d < kDim; ++d) out += ',', append_exact(out, ps.data(fv, d)[i]);
-            std::snprintf(buf, sizeof buf, ",%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,", ps.data(frho)[i],
-                          ps.data(fs, 0)[i], ps.data(fs, 1)[i], ps.data(fs, 2)[i],
-                          ps.data(fs, 3)[i], ps.data(fs, 4)[i], ps.data(fs, 5)[i]);
-        }
-        out += buf;
-        append_exact(out, fe >= 0 ? ps.data(fe)[i] : 0.0);
-        std::snprintf(buf, sizeof buf, ",%.6g,%d,%d\n", post.shear_strain[k], post.sheared[k],
-                      post.moved[k]);
-        out += buf;
+        w.integer(ps.id[i]).text(kind_name(ps.kind[i])).text(e.group_name(i));
+        for (FieldId f : {fp, f0})
+            for (int d = 0; d < kDim; ++d) w.exact(ps.data(f, d)[i]);
+        for (int d = 0; d < kDim; ++d) w.exact(ps.data(fp, d)[i] - ps.data(fr, d)[i]);
+        for (int d = 0; d < kDim; ++d) w.exact(ps.data(fv, d)[i]);
+        w.g(ps.data(frho)[i], 7);
+        for (int c = 0; c < kStressComponents; ++c) w.g(ps.data(fs, c)[i], 7);
+        w.exact(fe >= 0 ? ps.data(fe)[i] : 0.0);
+        write_post_columns(w, post.shear_strain[k], post.sheared[k], post.moved[k]);
     }
-    write_file_atomic(file, out);
+    write_file_atomic(file, w.str());
 }
 
 void write_input_motion_csv(const fs::path& file, const motion::InputMotion& in) {
-    std::string out = "# applied base acceleration, sampled " + in.grid + "\n";
-    out += "time_s,ax_m_s2,ay_m_s2\n";
-    for (std::size_t k = 0; k < in.ax.size(); ++k) {
-        append_exact(out, in.t0 + static_cast<double>(k) * in.dt);
-        out += ',', append_exact(out, in.ax[k]);
-        out += ',', append_exact(out, in.ay[k]);
-        out += '\n';
-    }
-    write_file_atomic(file, out);
+    csv::Writer w;
+    w.comment("applied base acceleration, sampled " + in.grid).row({"time_s", "ax_m_s2", "ay_m_s2"});
+    for (std::size_t k = 0; k < in.ax.size(); ++k)
+        w.exact(in.t0 + static_cast<double>(k) * in.dt).exact(in.ax[k]).exact(in.ay[k]).end();
+    write_file_atomic(file, w.str());
 }
 
 void RunWriter::write_monitors() const {
-    std::string out = "time_s,monitor,x_m,y_m,ux_m,uy_m,vx_m_s,vy_m_s,ax_m_s2,ay_m_s2\n";
+    csv::Writer w;
+    w.row({"time_s", "monitor", "x_m", "y_m", "ux_m", "uy_m", "vx_m_s", "vy_m_s", "ax_m_s2",
+           "ay_m_s2"});
     std::vector<const MonitorSeries*> all;
     for (const auto& m : monitors_) all.push_back(&m);
     if (shaken_) all.push_back(&base_);
@@ -352,14 +329,13 @@ void RunWriter::write_monitors() const {
     for (const MonitorSeries* mp : all) {
         const MonitorSeries& m = *mp;
         for (std::size_t k = 0; k < m.t.size(); ++k) {
-            append_exact(out, m.t[k]);
-            out += ',', out += m.name;
+            w.exact(m.t[k]).text(m.name);
             for (double v : {m.x[k], m.y[k], m.ux[k], m.uy[k], m.vx[k], m.vy[k], m.ax[k], m.ay[k]})
-                out += ',', append_exact(out, v);
-            out += '\n';
+                w.exact(v);
+            w.end();
         }
     }
-    write_file_atomic(dir_ / "monitors.csv", out);
+    write_file_atomic(dir_ / "monitors.csv", w.str());
 }
 
 Json RunWriter::finish(const Engine& e, const std::string& status, const std::string& diagnosis,

@@ -653,15 +653,12 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
                       const std::vector<MonitorSeries>& monitors, const MonitorSeries& base,
                       const PostResult& r, const std::string& status) {
     {
-        std::string out = "method,x_m,y_m\n";
-        char buf[128];
+        csv::Writer w;
+        w.row({"method", "x_m", "y_m"});
         for (const SlipSurface* s : {&r.by_strain, &r.by_displacement})
-            for (std::size_t k = 0; k < s->x.size(); ++k) {
-                std::snprintf(buf, sizeof buf, "%s,%.9g,%.9g\n", s->method.c_str(), s->x[k],
-                              s->y[k]);
-                out += buf;
-            }
-        write_file_atomic(dir / "slip_surface.csv", out);
+            for (std::size_t k = 0; k < s->x.size(); ++k)
+                w.text(s->method).g(s->x[k], 9).g(s->y[k], 9).end();
+        write_file_atomic(dir / "slip_surface.csv", w.str());
     }
     const int up = kDim - 1;
     std::vector<double> bx, by, bx0, by0;

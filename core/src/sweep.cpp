@@ -31,6 +31,7 @@
 #include <thread>
 
 #include "seisph/convergence.hpp"
+#include "seisph/csv.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/intensity.hpp"
 #include "seisph/json.hpp"
@@ -1294,12 +1295,9 @@ extern "C" void on_sweep_signal(int sig) {
     g_sweep_signal.store(sig);
 }
 
-std::string csv_number(double v) {
-    if (!std::isfinite(v)) return "";
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    return buf;
-}
+/// study.csv and a study's other tables: numbers at 6 significant digits, an empty field for
+/// a value that is not available.
+constexpr int kStudyDigits = 6;
 
 std::string threshold_text(double t) {
     char buf[32];
@@ -1631,44 +1629,43 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
     };
     // per record
     {
-        std::ostringstream os;
-        os << "record,type,evaluated,unscaled_pga_m_s2,scale_factor,pga_m_s2,pgv_m_s,arias_"
-              "intensity_m_s,d5_95_s,mean_period_s,rms_log_misfit\n";
+        csv::Writer w;
+        w.row({"record", "type", "evaluated", "unscaled_pga_m_s2", "scale_factor", "pga_m_s2",
+               "pgv_m_s", "arias_intensity_m_s", "d5_95_s", "mean_period_s", "rms_log_misfit"});
         for (std::size_t j = 0; j < ax.records.size(); ++j) {
             const RecordEval& r = ev.records[j];
             const double f = r.factor;
-            os << ax.records[j].label << "," << ax.records[j].type << ","
-               << (r.evaluated ? "true" : "false") << "," << csv_number(r.pga_window) << ","
-               << csv_number(r.evaluated ? f : NAN) << "," << csv_number(f * r.im.pga) << ","
-               << csv_number(f * r.im.pgv) << "," << csv_number(f * f * r.im.arias) << ","
-               << csv_number(r.evaluated ? r.im.d5_95 : NAN) << ","
-               << csv_number(r.evaluated ? r.im.mean_period : NAN) << "," << csv_number(r.misfit)
-               << "\n";
+            w.text(ax.records[j].label).text(ax.records[j].type).text(r.evaluated ? "true" : "false");
+            for (double v : {r.pga_window, r.evaluated ? f : NAN, f * r.im.pga, f * r.im.pgv,
+                             f * f * r.im.arias, r.evaluated ? r.im.d5_95 : NAN,
+                             r.evaluated ? r.im.mean_period : NAN, r.misfit})
+                w.g_or_blank(v, kStudyDigits);
+            w.end();
         }
-        write_file_atomic(dir / "suite_records.csv", os.str());
+        write_file_atomic(dir / "suite_records.csv", w.str());
     }
     // spectra
     std::vector<double> mean(ev.plot_periods.size(), 0.0);
     int n_eval = 0;
     for (const auto& r : ev.records) n_eval += r.evaluated;
     {
-        std::ostringstream os;
-        os << "period_s,target_m_s2";
+        csv::Writer w;
+        w.text("period_s").text("target_m_s2");
         for (std::size_t j = 0; j < ax.records.size(); ++j)
-            if (ev.records[j].evaluated) os << "," << ax.records[j].label << "_m_s2";
-        os << ",suite_mean_m_s2\n";
+            if (ev.records[j].evaluated) w.text(ax.records[j].label + "_m_s2");
+        w.text("suite_mean_m_s2").end();
         for (std::size_t k = 0; k < ev.plot_periods.size(); ++k) {
-            os << csv_number(ev.plot_periods[k]) << ","
-               << (ev.spectrum ? csv_number(ev.plot_target[k]) : "");
+            w.g_or_blank(ev.plot_periods[k], kStudyDigits)
+                .g_or_blank(ev.spectrum ? ev.plot_target[k] : NAN, kStudyDigits);
             for (const auto& r : ev.records)
                 if (r.evaluated) {
                     const double v = r.factor * r.sa_plot[k];
                     mean[k] += v / n_eval;
-                    os << "," << csv_number(v);
+                    w.g_or_blank(v, kStudyDigits);
                 }
-            os << "," << csv_number(n_eval ? mean[k] : NAN) << "\n";
+            w.g_or_blank(n_eval ? mean[k] : NAN, kStudyDigits).end();
         }
-        write_file_atomic(dir / "suite_spectra.csv", os.str());
+        write_file_atomic(dir / "suite_spectra.csv", w.str());
         std::vector<plot::Series> sp;
         std::size_t colour = 0;
         for (std::size_t j = 0; j < ax.records.size(); ++j) {
@@ -1806,23 +1803,22 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
         {"max_displacement", [](const Row& r) { return r.max_disp; }},
         {"final_displacement", [](const Row& r) { return r.final_disp; }}};
     auto cm = [](double d) { return threshold_text(100 * d) + "cm"; };
-    std::ostringstream os;
+    csv::Writer w;
     std::vector<std::string> other;
     for (const auto& a : s.axis_names)
         if (a != ax.name) other.push_back(a);
-    for (const auto& a : other) os << a << ",";
-    os << "records,records_ok";
-    for (const auto& q : qs) os << "," << q.name << "_median," << q.name << "_p84";
+    for (const auto& a : other) w.text(a);
+    w.text("records").text("records_ok");
+    for (const auto& q : qs) w.text(q.name + "_median").text(q.name + "_p84");
     for (const auto& [dn, dget] : ds) {
-        for (double d : suite::kThresholds) os << "," << dn << "_fraction_over_" << cm(d);
+        for (double d : suite::kThresholds) w.text(dn + "_fraction_over_" + cm(d));
         for (const auto& [imn, imget] : ims) {
-            os << "," << dn << "_vs_" << imn << "_a," << dn << "_vs_" << imn << "_b," << dn
-               << "_vs_" << imn << "_sigma," << dn << "_vs_" << imn << "_n," << imn << "_median";
-            for (double d : suite::kThresholds)
-                os << "," << dn << "_p_over_" << cm(d) << "_at_median_" << imn;
+            const std::string vs = dn + "_vs_" + imn;
+            w.text(vs + "_a").text(vs + "_b").text(vs + "_sigma").text(vs + "_n").text(imn + "_median");
+            for (double d : suite::kThresholds) w.text(dn + "_p_over_" + cm(d) + "_at_median_" + imn);
         }
     }
-    os << "\n";
+    w.end();
     md << "## Probabilities across the suite\n\n"
           "Per combination of the other axes, across the records that finished: the median and "
           "84th percentile (sample quantiles, linear interpolation between order statistics) of "
@@ -1849,12 +1845,12 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
             return v;
         };
         for (const auto& [k, v] : s.cases[members[g].front()].columns)
-            if (k != ax.name) os << v << ",";
-        os << members[g].size() << "," << ok.size();
+            if (k != ax.name) w.text(v);
+        w.integer(static_cast<long long>(members[g].size())).integer(static_cast<long long>(ok.size()));
         for (const auto& q : qs) {
             const auto v = values(q.get);
-            os << "," << csv_number(suite::quantile(v, 0.5)) << ","
-               << csv_number(suite::quantile(v, 0.84));
+            w.g_or_blank(suite::quantile(v, 0.5), kStudyDigits)
+                .g_or_blank(suite::quantile(v, 0.84), kStudyDigits);
         }
         std::string md_fit, md_p, md_frac;
         for (const auto& [dn, dget] : ds) {
@@ -1864,7 +1860,7 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
                 for (double v : d)
                     if (std::isfinite(v)) ++n, over += v > th;
                 const double frac = n ? double(over) / n : NAN;
-                os << "," << csv_number(frac);
+                w.g_or_blank(frac, kStudyDigits);
                 if (dn == "max_displacement")
                     md_frac += (md_frac.empty() ? "" : " / ") + fmtv(frac, 2);
             }
@@ -1872,11 +1868,14 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
                 const auto im = values(imget);
                 const suite::LognormalFit f = suite::fit_lognormal(im, d);
                 const double im_med = suite::quantile(im, 0.5);
-                os << "," << csv_number(f.a) << "," << csv_number(f.b) << "," << csv_number(f.sigma)
-                   << "," << f.n << "," << csv_number(im_med);
+                w.g_or_blank(f.a, kStudyDigits)
+                    .g_or_blank(f.b, kStudyDigits)
+                    .g_or_blank(f.sigma, kStudyDigits)
+                    .integer(f.n)
+                    .g_or_blank(im_med, kStudyDigits);
                 for (double th : suite::kThresholds) {
                     const double p = f.exceedance(th, im_med);
-                    os << "," << csv_number(p);
+                    w.g_or_blank(p, kStudyDigits);
                     if (dn == "max_displacement" && imn == ax.fragility_im)
                         md_p += (md_p.empty() ? "" : " / ") + fmtv(p, 2);
                 }
@@ -1926,7 +1925,7 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
                 }
             }
         }
-        os << "\n";
+        w.end();
         auto pair = [&](const std::function<double(const Row&)>& fget) {
             const auto v = values(fget);
             return fmtv(suite::quantile(v, 0.5)) + " / " + fmtv(suite::quantile(v, 0.84));
@@ -1935,7 +1934,7 @@ void write_suite(const Study& s, const SuiteEval& ev, const std::vector<Row>& ro
            << members[g].size() << " | " << pair(qs[0].get) << " | " << pair(qs[1].get) << " | "
            << pair(qs[2].get) << " | " << md_fit << " | " << md_p << " | " << md_frac << " |\n";
     }
-    write_file_atomic(dir / "suite.csv", os.str());
+    write_file_atomic(dir / "suite.csv", w.str());
     md << "\nWith a suite scaled to one spectrum the IMs spread little, so b is poorly "
           "determined (sigma and the suite's median carry the answer); the probabilities are the "
           "model's at the suite's median IM and, with a handful of records, rough.\n\n";
@@ -2429,15 +2428,15 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                 out.push_back(j < rows.size() && rows[j].status == "ok" ? &rows[j] : nullptr);
             return out;
         };
-        std::ostringstream cc, cost;
-        cc << "case";
-        for (const auto& a : s.axis_names) cc << "," << a;
-        cc << ",metric";
-        for (std::size_t j = 0; j < nl; ++j) cc << "," << cv.labels[j];
-        cc << ",order,extrapolated,error,relative_error,status,ratio_fine,ratio_coarse\n";
-        cost << "case,level," << cv.key
-             << ",status,wall_s,particles,soil_particles,steps,sim_time_"
-                "s,particle_steps_per_s\n";
+        csv::Writer cc, cost;
+        cc.text("case");
+        for (const auto& a : s.axis_names) cc.text(a);
+        cc.text("metric");
+        for (std::size_t j = 0; j < nl; ++j) cc.text(cv.labels[j]);
+        cc.row({"order", "extrapolated", "error", "relative_error", "status", "ratio_fine",
+                "ratio_coarse"});
+        cost.row({"case", "level", cv.key, "status", "wall_s", "particles", "soil_particles",
+                  "steps", "sim_time_s", "particle_steps_per_s"});
         std::map<std::string, std::map<std::string, ConvergenceEstimate>> est;
         std::vector<std::string> reasons;
         std::ostringstream table;
@@ -2459,14 +2458,18 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                 if (!any) continue;  // this case does not report the metric (e.g. no shaking)
                 const ConvergenceEstimate e = estimate_convergence(cv.values, f, copt);
                 est[b][m] = e;
-                cc << b;
-                for (const auto& [k, v] : first.columns) cc << "," << v;
-                cc << "," << m;
-                for (double v : f) cc << "," << csv_number(v);
-                cc << "," << csv_number(e.order) << "," << csv_number(e.extrapolated) << ","
-                   << csv_number(e.error) << ","
-                   << csv_number(e.fine != 0 ? e.error / std::abs(e.fine) : NAN) << "," << e.status
-                   << "," << csv_number(e.ratio_fine) << "," << csv_number(e.ratio_coarse) << "\n";
+                cc.text(b);
+                for (const auto& [k, v] : first.columns) cc.text(v);
+                cc.text(m);
+                for (double v : f) cc.g_or_blank(v, kStudyDigits);
+                cc.g_or_blank(e.order, kStudyDigits)
+                    .g_or_blank(e.extrapolated, kStudyDigits)
+                    .g_or_blank(e.error, kStudyDigits)
+                    .g_or_blank(e.fine != 0 ? e.error / std::abs(e.fine) : NAN, kStudyDigits)
+                    .text(e.status)
+                    .g_or_blank(e.ratio_fine, kStudyDigits)
+                    .g_or_blank(e.ratio_coarse, kStudyDigits)
+                    .end();
                 table << "| " << b << " | " << m << " |";
                 for (double v : f) table << " " << fmt(v, 4) << " |";
                 table << " " << fmt(e.order, 3) << " | " << fmt(e.extrapolated, 4) << " | "
@@ -2490,11 +2493,12 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                 if (i >= rows.size()) continue;
                 const Row& r = rows[i];
                 const auto sum = read_summary(dir / "cases" / s.cases[i].name);
-                cost << b << "," << cv.labels[j] << "," << csv_number(cv.values[j]) << ","
-                     << r.status << "," << csv_number(r.wall_s) << "," << csv_number(r.particles)
-                     << "," << csv_number(sum ? sum->number_at("particles.soil") : NAN) << ","
-                     << csv_number(r.steps) << "," << csv_number(r.sim_time) << ","
-                     << csv_number(sum ? sum->number_at("particle_steps_per_s") : NAN) << "\n";
+                cost.text(b).text(cv.labels[j]).g_or_blank(cv.values[j], kStudyDigits).text(r.status);
+                for (double v : {r.wall_s, r.particles,
+                                 sum ? sum->number_at("particles.soil") : NAN, r.steps, r.sim_time,
+                                 sum ? sum->number_at("particle_steps_per_s") : NAN})
+                    cost.g_or_blank(v, kStudyDigits);
+                cost.end();
             }
         }
         write_file_atomic(dir / "convergence.csv", cc.str());
@@ -2631,75 +2635,72 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
 
     // study.csv
     {
-        std::ostringstream os;
-        os << "case";
-        for (const auto& a : s.axis_names) os << "," << a;
-        os << ",status,exit_code,wall_s,steps,particles,sim_time_s,max_displacement_m,influence_"
-              "range_m,runout_m,toe_runout_m";
-        for (double t : thresholds) os << ",sliding_volume_m3_" << threshold_text(t);
-        for (double t : thicknesses) os << ",front_at_thickness_m_" << threshold_text(t);
-        os << ",soil_volume_m3,slope_height_m,max_displacement_over_height,bishop_fs,bishop_k_y,"
-              "run_fs_static,run_"
-              "k_y,"
-              "newmark_displacement_m,slip_surface_iou,slip_surface_bishop_iou,"
-              "record_label,record_scale_factor,input_pga_m_s2,input_pgv_m_s,input_arias_"
-              "intensity_m_s,final_displacement_m,decoupled_newmark_displacement_m,jibson_2007_"
-              "median_m,saygili_rathje_2008_median_m,bray_travasarou_2007_median_m,"
-              "input_d5_95_s,input_mean_period_s,share_after_last_exceedance";
+        csv::Writer w;
+        w.text("case");
+        for (const auto& a : s.axis_names) w.text(a);
+        for (const char* c : {"status", "exit_code", "wall_s", "steps", "particles", "sim_time_s",
+                              "max_displacement_m", "influence_range_m", "runout_m", "toe_runout_m"})
+            w.text(c);
+        for (double t : thresholds) w.text("sliding_volume_m3_" + threshold_text(t));
+        for (double t : thicknesses) w.text("front_at_thickness_m_" + threshold_text(t));
+        for (const char* c :
+             {"soil_volume_m3", "slope_height_m", "max_displacement_over_height", "bishop_fs",
+              "bishop_k_y", "run_fs_static", "run_k_y", "newmark_displacement_m",
+              "slip_surface_iou", "slip_surface_bishop_iou", "record_label", "record_scale_factor",
+              "input_pga_m_s2", "input_pgv_m_s", "input_arias_intensity_m_s",
+              "final_displacement_m", "decoupled_newmark_displacement_m", "jibson_2007_median_m",
+              "saygili_rathje_2008_median_m", "bray_travasarou_2007_median_m", "input_d5_95_s",
+              "input_mean_period_s", "share_after_last_exceedance"})
+            w.text(c);
         if (s.convergence) {
-            os << ",convergence_h";
+            w.text("convergence_h");
             for (const auto& [m, get] : conv_metrics)
-                os << "," << m << "_err," << m << "_order," << m << "_extrapolated," << m
-                   << "_convergence";
+                w.text(m + "_err").text(m + "_order").text(m + "_extrapolated").text(m + "_convergence");
         }
-        os << "\n";
+        w.end();
+        const auto num = [&w](double v) { w.g_or_blank(v, kStudyDigits); };
         for (std::size_t i = 0; i < s.cases.size(); ++i) {
             const Row& r = rows[i];
-            os << s.cases[i].name;
-            for (const auto& [k, v] : s.cases[i].columns) os << "," << v;
-            os << "," << r.status << "," << r.exit_code << "," << csv_number(r.wall_s) << ","
-               << csv_number(r.steps) << "," << csv_number(r.particles) << ","
-               << csv_number(r.sim_time) << "," << csv_number(r.max_disp) << ","
-               << csv_number(r.influence) << "," << csv_number(r.runout) << ","
-               << csv_number(r.toe_runout);
+            w.text(s.cases[i].name);
+            for (const auto& [k, v] : s.cases[i].columns) w.text(v);
+            w.text(r.status).integer(r.exit_code);
+            for (double v : {r.wall_s, r.steps, r.particles, r.sim_time, r.max_disp, r.influence,
+                             r.runout, r.toe_runout})
+                num(v);
             for (double t : thresholds) {
                 auto it = r.volumes.find(t);
-                os << "," << (it == r.volumes.end() ? "" : csv_number(it->second));
+                num(it == r.volumes.end() ? NAN : it->second);
             }
             for (double t : thicknesses) {
                 auto it = r.fronts.find(t);
-                os << "," << (it == r.fronts.end() ? "" : csv_number(it->second));
+                num(it == r.fronts.end() ? NAN : it->second);
             }
-            os << "," << csv_number(r.soil_area) << "," << csv_number(r.height) << ","
-               << csv_number(r.max_disp / r.height) << "," << csv_number(r.fs) << ","
-               << csv_number(r.k_y) << "," << csv_number(r.run_fs) << "," << csv_number(r.run_k_y)
-               << "," << csv_number(r.newmark) << "," << csv_number(r.slip_iou) << ","
-               << csv_number(r.slip_bishop_iou);
+            for (double v : {r.soil_area, r.height, r.max_disp / r.height, r.fs, r.k_y, r.run_fs,
+                             r.run_k_y, r.newmark, r.slip_iou, r.slip_bishop_iou})
+                num(v);
             const int j = s.cases[i].suite_record;
-            os << "," << (j >= 0 ? s.suite->records[j].label : "") << ","
-               << (j >= 0 && suite_eval.records[j].evaluated
-                       ? csv_number(suite_eval.records[j].factor)
-                       : "");
+            w.text(j >= 0 ? s.suite->records[j].label : "");
+            num(j >= 0 && suite_eval.records[j].evaluated ? suite_eval.records[j].factor : NAN);
             for (double v :
                  {r.in_pga, r.in_pgv, r.in_arias, r.final_disp, r.decoupled, r.jibson,
                   r.saygili_rathje, r.bray_travasarou, r.in_d5_95, r.in_tm, r.share_after})
-                os << "," << csv_number(v);
+                num(v);
             if (s.convergence) {
-                os << "," << csv_number(s.convergence->values.back());
+                num(s.convergence->values.back());
                 for (const auto& [m, get] : conv_metrics) {
                     auto it = r.conv.find(m);
                     if (it == r.conv.end()) {
-                        os << ",,,,";
+                        w.blank().blank().blank().blank();
                         continue;
                     }
                     const ConvergenceEstimate& e = it->second;
-                    os << "," << csv_number(e.error) << "," << csv_number(e.order) << ","
-                       << csv_number(e.extrapolated) << "," << e.status;
+                    num(e.error), num(e.order), num(e.extrapolated);
+                    w.text(e.status);
                 }
             }
-            os << "\n";
+            w.end();
         }
-        write_file_atomic(dir / "study.csv", os.str());
+        write_file_atomic(dir / "study.csv", w.str());
     }
 
     // Plots over the x axis, one line per level of the series axis.

@@ -2,6 +2,8 @@
 // hand values and the messages a user sees.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -52,4 +54,34 @@ TEST_CASE("csv: lines split at commas, a Windows line end dropped, and errors na
     CHECK_THROWS_WITH_AS(csv::number("2,5", "f.csv", 3, "x"),
                          "f.csv:3: column x: \"2,5\" is not a number", InputError);
     CHECK_THROWS_AS(csv::read_lines("/nonexistent/seisph/f.csv"), InputError);
+}
+
+TEST_CASE("csv::Writer: fields joined by commas, numbers in their named formats") {
+    csv::Writer w;
+    w.comment("a comment").row({"a", "b", "c"});
+    w.text("x").g(1.0 / 3.0, 7).g_or_blank(NAN, 6).end();
+    w.blank().integer(-42).fixed(2.5, 4).end();
+    w.g(NAN, 7).g(INFINITY, 7).g_or_blank(12345678.0, 6).end();
+    CHECK(w.str() ==
+          "# a comment\na,b,c\n"
+          "x,0.3333333,\n"
+          ",-42,2.5000\n"
+          "nan,inf,1.23457e+07\n");
+}
+
+TEST_CASE("csv::Writer: exact numbers read back bit for bit through the one number parser") {
+    // The run's files are what `seisph post` recomputes from: a written double must parse
+    // back to the same bits (std::to_chars' shortest round trip).
+    const std::vector<double> values = {0.1,     1.0 / 3.0, -2.5e-300, 6.02214076e23,
+                                        1e-310, 123456789.125, -0.0, 9.80665};
+    csv::Writer w;
+    for (double v : values) w.exact(v);
+    w.end();
+    const auto fields = csv::split(w.str().substr(0, w.str().size() - 1));
+    REQUIRE(fields.size() == values.size());
+    for (std::size_t k = 0; k < values.size(); ++k) {
+        double back = 0;
+        REQUIRE(csv::parse_number(fields[k], back));
+        CHECK(std::memcmp(&back, &values[k], sizeof back) == 0);
+    }
 }

@@ -16,6 +16,14 @@
 
 namespace seisph {
 
+namespace csv {
+class Writer;
+}
+
+/// The last three columns of particles/final.csv, shear_strain (6 digits), sheared and moved,
+/// and the row's end: written by the run and rewritten by `seisph post`.
+void write_post_columns(csv::Writer& w, double shear_strain, int sheared, int moved);
+
 void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 class RunWriter final : public RunObserver {
