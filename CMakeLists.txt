@@ -35,8 +35,11 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options filesystem)
 find_package(tomlplusplus REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(PNG REQUIRED)
-find_package(ZLIB REQUIRED)  # crc32 of the checkpoints (zlib is libpng's own dependency)
+find_package(PNG REQUIRED)  # the tests read the figures back with an independent decoder
+find_package(ZLIB REQUIRED)  # crc32 of the checkpoints; the tests inflate the PDF figures' streams
+# The figures (core/src/plot.cpp): Cairo draws them, writes the PNG and the PDF beside it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED cairo cairo-pdf cairo-png)
 find_package(nlohmann_json 3 REQUIRED)  # the JSON reader (core/src/json.cpp only)
 # Issue 21: the MPI layer of the domain decomposition (libseisph-mpi, core/src/mpi_comm.cpp) and
 # its mpirun tests (tests/mpi). ON when CMake finds MPI; a build without MPI builds and runs as

@@ -9,7 +9,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 PACKAGES = cmake make g++ pkg-config libeigen3-dev libboost-dev libboost-program-options-dev \
            libboost-filesystem-dev libtomlplusplus-dev doctest-dev libpng-dev zlib1g-dev \
-           nlohmann-json3-dev slurm-wlm munge libopenmpi-dev openmpi-bin
+           libcairo2-dev fonts-dejavu-core nlohmann-json3-dev slurm-wlm munge libopenmpi-dev openmpi-bin
 # slurm-wlm and munge: the Slurm scheduler's test (tests/cli/test_slurm.cpp) starts its own
 # slurmctld, slurmd and munged on localhost. Open MPI: the MPI layer (SEISPH_MPI, on when CMake
 # finds it) and its mpirun tests (tests/mpi).

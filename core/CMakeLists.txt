@@ -37,6 +37,8 @@ set(SEISPH_CORE_SOURCES
   src/sweep.cpp
   src/verify.cpp
   src/wall.cpp)
+# Only the figures (plot.cpp) see Cairo's headers: the core's public headers do not.
+set_source_files_properties(src/plot.cpp PROPERTIES INCLUDE_DIRECTORIES "${CAIRO_INCLUDE_DIRS}")
 # One core library per spatial dimension (issue 16 section 2): the same sources with
 # SEISPH_DIM=2 (libseisph-core.so) and SEISPH_DIM=3 (libseisph-core-3d.so, with
 # SEISPH_BUILD_3D), side by side in lib/. A process loads one of them (the seisph executable
@@ -49,7 +51,7 @@ function(seisph_add_core target dim output)
   target_compile_definitions(${target} PUBLIC SEISPH_DIM=${dim})
   target_link_libraries(${target}
     PUBLIC OpenMP::OpenMP_CXX
-    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json Eigen3::Eigen
+    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem ${CAIRO_LINK_LIBRARIES} ZLIB::ZLIB nlohmann_json::nlohmann_json Eigen3::Eigen
     ${CMAKE_DL_LIBS})
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output})
 endfunction()

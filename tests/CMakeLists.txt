@@ -69,7 +69,7 @@ seisph_add_test(unit_tests LABEL fast SOURCES
   unit/test_geometry.cpp unit/test_json.cpp unit/test_plot.cpp
   unit/test_limit_equilibrium.cpp unit/test_newmark.cpp unit/test_intensity.cpp unit/test_suite_stats.cpp
   unit/test_convergence.cpp unit/test_sph_terms.cpp unit/test_config.cpp unit/test_motion.cpp unit/test_checkpoint.cpp unit/test_output.cpp unit/test_engine.cpp unit/test_post.cpp
-  unit/test_decomposition.cpp unit/test_csv.cpp LIBS PNG::PNG)
+  unit/test_decomposition.cpp unit/test_csv.cpp LIBS PNG::PNG ZLIB::ZLIB)
 seisph_add_test(plugin_tests LABEL fast SOURCES
   plugins/test_loader.cpp plugins/test_engine_phases.cpp
   ${PROJECT_SOURCE_DIR}/plugins/constitutive/linear_elastic/test_linear_elastic.cpp

@@ -149,19 +149,24 @@ class CheckpointingWriter final : public RunObserver {
 // user's notes, other files in vtk/) stays.
 void clear_run_outputs(const fs::path& dir) {
     static const std::set<std::string> top = {
-        "summary.json",     "report.md",         "case.pvd",          "monitors.csv",
-        "input_motion.csv", "slip_surface.csv",  "monitors.png",      "spectra.png",
-        "arias.png",        "sliding_mass.png",  "slip_surfaces.png", "resolved.toml",
-        "summary.json.tmp", "checkpoint.bin.tmp"};
+        "summary.json",  "report.md",        "case.pvd",
+        "monitors.csv",  "input_motion.csv", "slip_surface.csv",
+        "resolved.toml", "summary.json.tmp", "checkpoint.bin.tmp"};
+    // The pictures, each a PNG and the PDF beside it.
+    static const std::set<std::string> pictures = {"monitors", "spectra", "arias", "sliding_mass",
+                                                   "slip_surfaces"};
     const auto digits = [](const std::string& s) {
         return !s.empty() &&
                std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
     };
     const auto ours = [&](const fs::path& sub, const std::string& f) {
-        if (sub.empty())
-            return top.count(f) > 0 ||
-                   (f.size() > 10 && f.rfind("final_", 0) == 0 && f.ends_with(".png")) ||
-                   (f.rfind("sliding_mass_", 0) == 0 && f.ends_with("m.png"));
+        if (sub.empty()) {
+            if (top.count(f)) return true;
+            if (!f.ends_with(".png") && !f.ends_with(".pdf")) return false;
+            const std::string stem = f.substr(0, f.size() - 4);
+            return pictures.count(stem) > 0 || (stem.size() > 6 && stem.rfind("final_", 0) == 0) ||
+                   (stem.rfind("sliding_mass_", 0) == 0 && stem.ends_with("m"));
+        }
         if (sub == "vtk")
             return f == "final.vtu" || (f.rfind("snap_", 0) == 0 && f.ends_with(".vtu") &&
                                         digits(f.substr(5, f.size() - 9)));

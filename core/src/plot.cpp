@@ -1,17 +1,20 @@
-// Raster plotting: primitives, embedded font, tick logic and the three figure types.
+// Figures: tick logic, number formatting and the layout of the three figure types, drawn with
+// Cairo (antialiased lines, DejaVu Sans text through Cairo's toy font API).
 //
-// Everything is drawn into an 8-bit RGB buffer and written with libpng's simplified API.
-// Layout is computed in pixels from the text metrics of the bitmap font, so figures stay
-// legible at any requested size without a font engine.
+// A figure is drawn once into a recording surface and replayed twice: onto an image surface
+// written as the PNG, and onto a PDF page written beside it (same name, .pdf). Layout is in
+// pixels of the PNG; the PDF page is the same picture at kPointsPerPixel points per pixel.
 #include "seisph/plot.hpp"
 
-#include <png.h>
+#include <cairo-pdf.h>
+#include <cairo.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -56,101 +59,38 @@ constexpr std::uint8_t kViridis[256 * 3] = {
     236,229,27, 239,229,28, 241,229,29, 244,230,30, 246,230,32, 248,230,33, 251,231,35, 253,231,37,
 };
 
-// 5x8 bitmap font for ASCII 32..126 in the style of the classic public-domain 5x7 LCD font:
-// one byte per column, bit 0 = top row. Capitals use rows 0-6, row 7 holds descenders.
-constexpr std::uint8_t kFont[95][5] = {
-    {0x00,0x00,0x00,0x00,0x00}, {0x00,0x00,0x5F,0x00,0x00}, {0x00,0x07,0x00,0x07,0x00}, // ' ' ! "
-    {0x14,0x7F,0x14,0x7F,0x14}, {0x24,0x2A,0x7F,0x2A,0x12}, {0x23,0x13,0x08,0x64,0x62}, // # $ %
-    {0x36,0x49,0x55,0x22,0x50}, {0x00,0x05,0x03,0x00,0x00}, {0x00,0x1C,0x22,0x41,0x00}, // & ' (
-    {0x00,0x41,0x22,0x1C,0x00}, {0x14,0x08,0x3E,0x08,0x14}, {0x08,0x08,0x3E,0x08,0x08}, // ) * +
-    {0x00,0xB0,0x70,0x00,0x00}, {0x08,0x08,0x08,0x08,0x08}, {0x00,0x60,0x60,0x00,0x00}, // , - .
-    {0x20,0x10,0x08,0x04,0x02}, {0x3E,0x51,0x49,0x45,0x3E}, {0x00,0x42,0x7F,0x40,0x00}, // / 0 1
-    {0x42,0x61,0x51,0x49,0x46}, {0x21,0x41,0x45,0x4B,0x31}, {0x18,0x14,0x12,0x7F,0x10}, // 2 3 4
-    {0x27,0x45,0x45,0x45,0x39}, {0x3C,0x4A,0x49,0x49,0x30}, {0x01,0x71,0x09,0x05,0x03}, // 5 6 7
-    {0x36,0x49,0x49,0x49,0x36}, {0x06,0x49,0x49,0x29,0x1E}, {0x00,0x36,0x36,0x00,0x00}, // 8 9 :
-    {0x00,0xB6,0x76,0x00,0x00}, {0x08,0x14,0x22,0x41,0x00}, {0x14,0x14,0x14,0x14,0x14}, // ; < =
-    {0x00,0x41,0x22,0x14,0x08}, {0x02,0x01,0x51,0x09,0x06}, {0x32,0x49,0x79,0x41,0x3E}, // > ? @
-    {0x7E,0x11,0x11,0x11,0x7E}, {0x7F,0x49,0x49,0x49,0x36}, {0x3E,0x41,0x41,0x41,0x22}, // A B C
-    {0x7F,0x41,0x41,0x22,0x1C}, {0x7F,0x49,0x49,0x49,0x41}, {0x7F,0x09,0x09,0x09,0x01}, // D E F
-    {0x3E,0x41,0x49,0x49,0x7A}, {0x7F,0x08,0x08,0x08,0x7F}, {0x00,0x41,0x7F,0x41,0x00}, // G H I
-    {0x20,0x40,0x41,0x3F,0x01}, {0x7F,0x08,0x14,0x22,0x41}, {0x7F,0x40,0x40,0x40,0x40}, // J K L
-    {0x7F,0x02,0x0C,0x02,0x7F}, {0x7F,0x04,0x08,0x10,0x7F}, {0x3E,0x41,0x41,0x41,0x3E}, // M N O
-    {0x7F,0x09,0x09,0x09,0x06}, {0x3E,0x41,0x51,0x21,0x5E}, {0x7F,0x09,0x19,0x29,0x46}, // P Q R
-    {0x46,0x49,0x49,0x49,0x31}, {0x01,0x01,0x7F,0x01,0x01}, {0x3F,0x40,0x40,0x40,0x3F}, // S T U
-    {0x1F,0x20,0x40,0x20,0x1F}, {0x3F,0x40,0x38,0x40,0x3F}, {0x63,0x14,0x08,0x14,0x63}, // V W X
-    {0x07,0x08,0x70,0x08,0x07}, {0x61,0x51,0x49,0x45,0x43}, {0x00,0x7F,0x41,0x41,0x00}, // Y Z [
-    {0x02,0x04,0x08,0x10,0x20}, {0x00,0x41,0x41,0x7F,0x00}, {0x04,0x02,0x01,0x02,0x04}, // \ ] ^
-    {0x80,0x80,0x80,0x80,0x80}, {0x00,0x01,0x02,0x04,0x00}, {0x20,0x54,0x54,0x54,0x78}, // _ ` a
-    {0x7F,0x48,0x44,0x44,0x38}, {0x38,0x44,0x44,0x44,0x20}, {0x38,0x44,0x44,0x48,0x7F}, // b c d
-    {0x38,0x54,0x54,0x54,0x18}, {0x08,0x7E,0x09,0x01,0x02}, {0x18,0xA4,0xA4,0xA4,0x7C}, // e f g
-    {0x7F,0x08,0x04,0x04,0x78}, {0x00,0x44,0x7D,0x40,0x00}, {0x40,0x80,0x84,0x7D,0x00}, // h i j
-    {0x7F,0x10,0x28,0x44,0x00}, {0x00,0x41,0x7F,0x40,0x00}, {0x7C,0x04,0x18,0x04,0x78}, // k l m
-    {0x7C,0x08,0x04,0x04,0x78}, {0x38,0x44,0x44,0x44,0x38}, {0xFC,0x24,0x24,0x24,0x18}, // n o p
-    {0x18,0x24,0x24,0x18,0xFC}, {0x7C,0x08,0x04,0x04,0x08}, {0x48,0x54,0x54,0x54,0x20}, // q r s
-    {0x04,0x3F,0x44,0x40,0x20}, {0x3C,0x40,0x40,0x20,0x7C}, {0x1C,0x20,0x40,0x20,0x1C}, // t u v
-    {0x3C,0x40,0x30,0x40,0x3C}, {0x44,0x28,0x10,0x28,0x44}, {0x1C,0xA0,0xA0,0xA0,0x7C}, // w x y
-    {0x44,0x64,0x54,0x4C,0x44}, {0x00,0x08,0x36,0x41,0x00}, {0x00,0x00,0x7F,0x00,0x00}, // z { |
-    {0x00,0x41,0x36,0x08,0x00}, {0x08,0x04,0x08,0x10,0x08},                             // } ~
-};
-
-// The few non-ASCII symbols that geotechnical labels need (stress, strain, density, angles).
-struct ExtraGlyph {
-    char32_t cp;
-    std::uint8_t cols[5];
-};
-constexpr ExtraGlyph kExtra[] = {
-    {0x00B0, {0x06,0x09,0x09,0x06,0x00}},  // degree
-    {0x00B2, {0x00,0x1D,0x15,0x17,0x00}},  // superscript 2
-    {0x00B3, {0x00,0x11,0x15,0x1F,0x00}},  // superscript 3
-    {0x00B5, {0xFC,0x40,0x40,0x20,0x7C}},  // micro sign
-    {0x03BC, {0xFC,0x40,0x40,0x20,0x7C}},  // mu
-    {0x0394, {0x70,0x4C,0x43,0x4C,0x70}},  // Delta
-    {0x03B3, {0x04,0x18,0xE0,0x18,0x04}},  // gamma
-    {0x03B5, {0x28,0x54,0x54,0x44,0x00}},  // epsilon
-    {0x03C1, {0xF8,0x24,0x44,0x44,0x38}},  // rho
-    {0x03C3, {0x38,0x44,0x44,0x4C,0x34}},  // sigma
-    {0x03C4, {0x04,0x04,0x3C,0x44,0x24}},  // tau
-    {0x03C6, {0x18,0x24,0xFE,0x24,0x18}},  // phi
-};
-
 // clang-format on
 
-constexpr int kGlyphW = 5, kAdvance = 6, kGlyphH = 8;
-
-const std::uint8_t* glyph(char32_t cp) {
-    if (cp >= 32 && cp <= 126) return kFont[cp - 32];
-    for (const auto& e : kExtra)
-        if (e.cp == cp) return e.cols;
-    return kFont['?' - 32];
-}
-
-// Lenient UTF-8 decoding: a malformed byte becomes one '?' rather than an exception, because
-// labels often come from user input files and a picture with a '?' beats no picture.
-template <class F>
-void for_each_codepoint(const std::string& s, F&& f) {
-    const auto n = s.size();
-    auto cont = [&](std::size_t i) {
-        return i < n && (static_cast<unsigned char>(s[i]) >> 6) == 2;
-    };
+// Labels often come from user input files: malformed UTF-8 (which would put Cairo's context in
+// an error state and end the drawing) and control characters become '?', since a picture with a
+// '?' beats no picture.
+std::string clean_utf8(const std::string& s) {
+    std::string out;
+    const std::size_t n = s.size();
     for (std::size_t i = 0; i < n;) {
         const auto c = static_cast<unsigned char>(s[i]);
-        char32_t cp = '?';
-        std::size_t len = 1;
-        if (c < 0x80) {
-            cp = c;
-        } else if ((c >> 5) == 6 && cont(i + 1)) {
-            cp = (char32_t(c & 0x1F) << 6) | (s[i + 1] & 0x3F);
-            len = 2;
-        } else if ((c >> 4) == 14 && cont(i + 1) && cont(i + 2)) {
-            cp = (char32_t(c & 0x0F) << 12) | (char32_t(s[i + 1] & 0x3F) << 6) | (s[i + 2] & 0x3F);
-            len = 3;
-        } else if ((c >> 3) == 30 && cont(i + 1) && cont(i + 2) && cont(i + 3)) {
-            cp = 0xFFFD;  // outside the glyph set anyway
-            len = 4;
+        const std::size_t len = c < 0x80         ? 1
+                                : (c >> 5) == 6  ? 2
+                                : (c >> 4) == 14 ? 3
+                                : (c >> 3) == 30 ? 4
+                                                 : 0;
+        char32_t cp = len == 1 ? c : len == 2 ? (c & 0x1F) : len == 3 ? (c & 0x0F) : (c & 0x07);
+        bool ok = len > 0 && i + len <= n;
+        for (std::size_t k = 1; ok && k < len; ++k) {
+            const auto d = static_cast<unsigned char>(s[i + k]);
+            ok = (d >> 6) == 2;
+            cp = (cp << 6) | (d & 0x3F);
         }
-        f(cp, i);
-        i += len;
+        static constexpr char32_t kMin[] = {0, 0, 0x80, 0x800, 0x10000};
+        ok = ok && cp >= kMin[len] && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF) &&
+             cp >= 0x20 && cp != 0x7F;
+        if (ok)
+            out.append(s, i, len);
+        else
+            out += '?';
+        i += ok ? len : 1;
     }
+    return out;
 }
 
 }  // namespace
@@ -330,249 +270,227 @@ std::string format_number(double v, double step) {
     return fixed(v, std::max(0, 3 - static_cast<int>(std::floor(std::log10(a)))));
 }
 
-// ---------------------------------------------------------------------------------------------
-// Image
-
-Image::Image(int w, int h, Rgb bg) : w_(w), h_(h) {
-    if (w <= 0 || h <= 0 || w > 16384 || h > 16384)
-        throw std::invalid_argument("plot::Image: bad size " + std::to_string(w) + "x" +
-                                    std::to_string(h));
-    px_.resize(static_cast<std::size_t>(w) * h * 3);
-    for (std::size_t i = 0; i < px_.size(); i += 3) {
-        px_[i] = bg.r;
-        px_[i + 1] = bg.g;
-        px_[i + 2] = bg.b;
-    }
-}
-
-void Image::set(int x, int y, Rgb c) {
-    if (x < 0 || y < 0 || x >= w_ || y >= h_) return;
-    auto* p = &px_[(static_cast<std::size_t>(y) * w_ + x) * 3];
-    p[0] = c.r;
-    p[1] = c.g;
-    p[2] = c.b;
-}
-
-Rgb Image::get(int x, int y) const {
-    if (x < 0 || y < 0 || x >= w_ || y >= h_)
-        throw std::out_of_range("plot::Image::get(" + std::to_string(x) + ", " + std::to_string(y) +
-                                ")");
-    const auto* p = &px_[(static_cast<std::size_t>(y) * w_ + x) * 3];
-    return {p[0], p[1], p[2]};
-}
-
-void Image::blend(int x, int y, Rgb c, double alpha) {
-    if (x < 0 || y < 0 || x >= w_ || y >= h_ || !(alpha > 0)) return;
-    if (alpha >= 1) return set(x, y, c);
-    auto* p = &px_[(static_cast<std::size_t>(y) * w_ + x) * 3];
-    auto mix = [alpha](std::uint8_t a, std::uint8_t b) {
-        return static_cast<std::uint8_t>(std::lround(a + alpha * (b - a)));
-    };
-    p[0] = mix(p[0], c.r);
-    p[1] = mix(p[1], c.g);
-    p[2] = mix(p[2], c.b);
-}
-
-void Image::fill_rect(int x, int y, int w, int h, Rgb c) {
-    const int x0 = std::max(x, 0), y0 = std::max(y, 0);
-    const int x1 = std::min<long long>(static_cast<long long>(x) + w, w_);
-    const int y1 = std::min<long long>(static_cast<long long>(y) + h, h_);
-    for (int yy = y0; yy < y1; ++yy) {
-        auto* p = &px_[(static_cast<std::size_t>(yy) * w_ + x0) * 3];
-        for (int xx = x0; xx < x1; ++xx, p += 3) {
-            p[0] = c.r;
-            p[1] = c.g;
-            p[2] = c.b;
-        }
-    }
-}
-
-void Image::rect(int x, int y, int w, int h, Rgb c) {
-    if (w <= 0 || h <= 0) return;
-    fill_rect(x, y, w, 1, c);
-    fill_rect(x, y + h - 1, w, 1, c);
-    fill_rect(x, y, 1, h, c);
-    fill_rect(x + w - 1, y, 1, h, c);
-}
-
-namespace {
-
-// Liang-Barsky: clips the segment to the rectangle, false when nothing is left.
-bool clip_segment(double& x0, double& y0, double& x1, double& y1, double xmin, double ymin,
-                  double xmax, double ymax) {
-    const double dx = x1 - x0, dy = y1 - y0;
-    const double p[4] = {-dx, dx, -dy, dy};
-    const double q[4] = {x0 - xmin, xmax - x0, y0 - ymin, ymax - y0};
-    double t0 = 0, t1 = 1;
-    for (int i = 0; i < 4; ++i) {
-        if (p[i] == 0) {
-            if (q[i] < 0) return false;
-            continue;
-        }
-        const double r = q[i] / p[i];
-        if (p[i] < 0) {
-            if (r > t1) return false;
-            t0 = std::max(t0, r);
-        } else {
-            if (r < t0) return false;
-            t1 = std::min(t1, r);
-        }
-    }
-    const double ox = x0, oy = y0;
-    x0 = ox + t0 * dx;
-    y0 = oy + t0 * dy;
-    x1 = ox + t1 * dx;
-    y1 = oy + t1 * dy;
-    return true;
-}
-
-}  // namespace
-
-void Image::line(double x0, double y0, double x1, double y1, Rgb c, double thickness) {
-    if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1) ||
-        !std::isfinite(thickness))
-        return;
-    const double half = std::max(thickness, 0.5) * 0.5;
-    const double pad = half + 1.0;
-    // Clipping first bounds the loops below even for absurd coordinates.
-    if (!clip_segment(x0, y0, x1, y1, -pad, -pad, w_ - 1 + pad, h_ - 1 + pad)) return;
-    const double dx = x1 - x0, dy = y1 - y0, len2 = dx * dx + dy * dy;
-    // Coverage from the distance to the segment: round caps, so polylines join smoothly.
-    auto cover = [&](int px, int py) {
-        const double t =
-            len2 > 0 ? std::clamp(((px - x0) * dx + (py - y0) * dy) / len2, 0.0, 1.0) : 0.0;
-        const double ex = x0 + t * dx - px, ey = y0 + t * dy - py;
-        blend(px, py, c, half + 0.5 - std::sqrt(ex * ex + ey * ey));
-    };
-    // Walk the major axis; across it only a band of half-width pad/cos(angle) can be touched.
-    const bool steep = std::abs(dy) > std::abs(dx);
-    const double a0 = steep ? y0 : x0, da = steep ? dy : dx;
-    const double b0 = steep ? x0 : y0, db = steep ? dx : dy;
-    const double slope = da != 0 ? db / da : 0.0;
-    const double band = pad * std::sqrt(1 + slope * slope);
-    const int ia = static_cast<int>(std::floor(std::min(a0, a0 + da) - pad));
-    const int ib = static_cast<int>(std::ceil(std::max(a0, a0 + da) + pad));
-    for (int i = ia; i <= ib; ++i) {
-        const double t = da != 0 ? std::clamp((i - a0) / da, 0.0, 1.0) : 0.0;
-        const double bc = b0 + t * db;
-        const int j1 = static_cast<int>(std::ceil(bc + band));
-        for (int j = static_cast<int>(std::floor(bc - band)); j <= j1; ++j)
-            steep ? cover(j, i) : cover(i, j);
-    }
-}
-
-void Image::disc(double cx, double cy, double r, Rgb c) {
-    if (!std::isfinite(cx) || !std::isfinite(cy) || !std::isfinite(r)) return;
-    if (r < 0.5)
-        return set(static_cast<int>(std::lround(cx)), static_cast<int>(std::lround(cy)), c);
-    const int ya = std::max(0, static_cast<int>(std::ceil(cy - r)));
-    const int yb = std::min(h_ - 1, static_cast<int>(std::floor(cy + r)));
-    for (int y = ya; y <= yb; ++y) {
-        const double hw = std::sqrt(std::max(0.0, r * r - (y - cy) * (y - cy)));
-        const int xa = static_cast<int>(std::ceil(cx - hw)),
-                  xb = static_cast<int>(std::floor(cx + hw));
-        fill_rect(xa, y, xb - xa + 1, 1, c);
-    }
-}
-
-int Image::text_width(const std::string& s, int scale) {
-    int n = 0;
-    for_each_codepoint(s, [&](char32_t, std::size_t) { ++n; });
-    return n > 0 ? (n * kAdvance - (kAdvance - kGlyphW)) * scale : 0;
-}
-
-int Image::text_height(int scale) {
-    return kGlyphH * scale;
-}
-
-void Image::text(int x, int y, const std::string& s, Rgb c, int scale, bool vertical) {
-    scale = std::max(scale, 1);
-    const int total = text_width(s, scale);
-    int k = 0;
-    for_each_codepoint(s, [&](char32_t cp, std::size_t) {
-        const std::uint8_t* g = glyph(cp);
-        for (int col = 0; col < kGlyphW; ++col)
-            for (int row = 0; row < kGlyphH; ++row) {
-                if (!((g[col] >> row) & 1)) continue;
-                const int gx = (k * kAdvance + col) * scale, gy = row * scale;
-                if (vertical)
-                    fill_rect(x + gy, y + total - gx - scale, scale, scale, c);
-                else
-                    fill_rect(x + gx, y + gy, scale, scale, c);
-            }
-        ++k;
-    });
-}
-
-void Image::write_png(const std::string& path) const {
-    png_image img;
-    std::memset(&img, 0, sizeof img);
-    img.version = PNG_IMAGE_VERSION;
-    img.width = static_cast<png_uint_32>(w_);
-    img.height = static_cast<png_uint_32>(h_);
-    img.format = PNG_FORMAT_RGB;
-#ifdef PNG_IMAGE_FLAG_FAST
-    img.flags |= PNG_IMAGE_FLAG_FAST;  // plots are flat colour: fast zlib costs little size
-#endif
-    const std::string tmp = path + ".tmp";
-    if (!png_image_write_to_file(&img, tmp.c_str(), 0, px_.data(), w_ * 3, nullptr)) {
-        const std::string why = img.message;
-        png_image_free(&img);
-        std::remove(tmp.c_str());
-        throw std::runtime_error("plot: cannot write PNG '" + path + "': " + why);
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        const std::string why = std::strerror(errno);
-        std::remove(tmp.c_str());
-        throw std::runtime_error("plot: cannot write PNG '" + path + "': " + why);
-    }
+std::string vector_path(const std::string& png_path) {
+    const auto dot = png_path.find_last_of('.'), slash = png_path.find_last_of('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+        return png_path + ".pdf";
+    return png_path.substr(0, dot) + ".pdf";
 }
 
 // ---------------------------------------------------------------------------------------------
-// Figure building blocks
+// The canvas: a recording surface, text in DejaVu Sans, and the two writers
 
 namespace {
+
+constexpr const char* kFontFace = "DejaVu Sans";
+// 1200 px = 600 pt (8.3 in): an 18 px label is 9 pt on the PDF page.
+constexpr double kPointsPerPixel = 0.5;
 
 constexpr Rgb kInk{0, 0, 0};
 constexpr Rgb kGrid{226, 226, 226};
-constexpr Rgb kFaint{120, 120, 120};
+constexpr Rgb kFaint{110, 110, 110};
 constexpr Rgb kGreyPoint{190, 190, 190};
-constexpr int kSwatchPx = 30;   // overlay legend line sample length
-constexpr int kS = 2;           // label text scale
-constexpr int kTitleScale = 3;  // title text scale
-constexpr int kPad = 14;        // outer margin
+constexpr double kTitle = 22;  // font sizes in pixels
+constexpr double kLabel = 18;
+constexpr double kTick = 16;
+constexpr double kSmall = 14;
+constexpr int kPad = 14;  // outer margin
 constexpr int kTickLen = 6;
-constexpr int kGap = 6;
+constexpr int kGap = 5;
+constexpr int kSwatchPx = 30;  // legend line sample length
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Coordinates beyond this count as non-finite: spans of them would overflow the layout
 // arithmetic, and no physical length or time history gets there.
 constexpr double kHuge = 1e150;
 
-int th(int scale = kS) {
-    return Image::text_height(scale);
-}
-int tw(const std::string& s, int scale = kS) {
-    return Image::text_width(s, scale);
-}
-// Digits and capitals occupy glyph rows 0-6; centring on those looks centred.
-int cap_centre(int scale = kS) {
-    return 7 * scale / 2;
+void set_colour(cairo_t* cr, Rgb c) {
+    cairo_set_source_rgb(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0);
 }
 
-// Shrinks the scale, then truncates with "...", so text never runs off the figure.
-std::string fit(const std::string& s, int max_w, int& scale) {
-    // Scale 1 is too small to read in a report; below scale 2 truncation is the better loss.
-    for (; scale > kS && tw(s, scale) > max_w; --scale) {
-    }
-    if (tw(s, scale) <= max_w) return s;
-    std::vector<std::size_t> starts;
-    for_each_codepoint(s, [&](char32_t, std::size_t i) { starts.push_back(i); });
-    for (std::size_t n = starts.size(); n-- > 0;) {
-        std::string t = s.substr(0, starts[n]) + "...";
-        if (tw(t, scale) <= max_w) return t;
-    }
-    return "";
+void write_error(const char* what, const std::string& path, const std::string& why) {
+    throw std::runtime_error(std::string("plot: cannot write ") + what + " '" + path + "': " + why);
 }
+
+// Temporary name, then rename: a viewer never sees half a file.
+void commit(const char* what, const std::string& tmp, const std::string& path) {
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        std::remove(tmp.c_str());
+        write_error(what, path, why);
+    }
+}
+
+class Canvas {
+  public:
+    Canvas(int w, int h) : w_(w), h_(h) {
+        if (w <= 0 || h <= 0 || w > 16384 || h > 16384)
+            throw std::invalid_argument("plot: bad figure size " + std::to_string(w) + "x" +
+                                        std::to_string(h));
+        const cairo_rectangle_t extents{0, 0, static_cast<double>(w), static_cast<double>(h)};
+        rec_ = cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, &extents);
+        cr_ = cairo_create(rec_);
+        cairo_select_font_face(cr_, kFontFace, CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    }
+    ~Canvas() {
+        cairo_destroy(cr_);
+        cairo_surface_destroy(rec_);
+    }
+    Canvas(const Canvas&) = delete;
+    Canvas& operator=(const Canvas&) = delete;
+
+    cairo_t* cr() const { return cr_; }
+    // Drawn on the white page under everything else, once per output: `vector` is true for the
+    // PDF (a scatter's particles are pixel-snapped in the PNG, overlapped in the PDF).
+    std::function<void(cairo_t*, bool vector)> under;
+    int width() const { return w_; }
+    int height() const { return h_; }
+
+    double tw(const std::string& s, double size = kLabel) const {
+        cairo_set_font_size(cr_, size);
+        cairo_text_extents_t e;
+        cairo_text_extents(cr_, clean_utf8(s).c_str(), &e);
+        return e.x_advance;
+    }
+    double ascent(double size = kLabel) const {
+        cairo_set_font_size(cr_, size);
+        cairo_font_extents_t e;
+        cairo_font_extents(cr_, &e);
+        return e.ascent;
+    }
+    // Height of a line of text (ascent + descent).
+    double th(double size = kLabel) const {
+        cairo_set_font_size(cr_, size);
+        cairo_font_extents_t e;
+        cairo_font_extents(cr_, &e);
+        return e.ascent + e.descent;
+    }
+
+    // Text with its box's top at `top`; x is its left edge, centre or right edge (align -1, 0,
+    // 1). Vertical text reads bottom to top (a y-axis label): x is then the box's left edge and
+    // `top` the centre of the text along the axis.
+    void text(double x, double top, const std::string& s, Rgb c, double size = kLabel,
+              int align = -1, bool vertical = false) const {
+        const std::string t = clean_utf8(s);
+        const double w = tw(t, size), a = ascent(size);
+        set_colour(cr_, c);
+        cairo_save(cr_);
+        if (vertical) {
+            cairo_move_to(cr_, x + a, top + w / 2);
+            cairo_rotate(cr_, -M_PI / 2);
+        } else {
+            cairo_move_to(cr_, x - (align + 1) * w / 2, top + a);
+        }
+        cairo_show_text(cr_, t.c_str());
+        cairo_restore(cr_);
+        cairo_new_path(cr_);
+    }
+
+    // Shrinks the size down to 3/4, then truncates with an ellipsis: text never runs off.
+    std::string fit(const std::string& s_in, double max_w, double& size) const {
+        const std::string s = clean_utf8(s_in);
+        const double lo = 0.75 * size;
+        while (size > lo && tw(s, size) > max_w) size = std::max(lo, size - 1);
+        if (tw(s, size) <= max_w) return s;
+        std::vector<std::size_t> starts;
+        for (std::size_t i = 0; i < s.size(); ++i)
+            if ((static_cast<unsigned char>(s[i]) >> 6) != 2) starts.push_back(i);
+        for (std::size_t n = starts.size(); n-- > 0;) {
+            std::string t = s.substr(0, starts[n]) + "\u2026";
+            if (tw(t, size) <= max_w) return t;
+        }
+        return "";
+    }
+
+    // A crisp 1 px line along a pixel row or column (pixel coordinates of its first pixel).
+    void hline(int x, int y, int len, Rgb c) const {
+        set_colour(cr_, c);
+        cairo_set_line_width(cr_, 1.0);
+        cairo_move_to(cr_, x, y + 0.5);
+        cairo_line_to(cr_, x + len, y + 0.5);
+        cairo_stroke(cr_);
+    }
+    void vline(int x, int y, int len, Rgb c) const {
+        set_colour(cr_, c);
+        cairo_set_line_width(cr_, 1.0);
+        cairo_move_to(cr_, x + 0.5, y);
+        cairo_line_to(cr_, x + 0.5, y + len);
+        cairo_stroke(cr_);
+    }
+    // 1 px outline of the pixels [x, x+w) x [y, y+h); fill first when fill is given.
+    void rect(int x, int y, int w, int h, Rgb c, const Rgb* fill = nullptr) const {
+        if (w <= 0 || h <= 0) return;
+        if (fill) {
+            set_colour(cr_, *fill);
+            cairo_rectangle(cr_, x, y, w, h);
+            cairo_fill(cr_);
+        }
+        set_colour(cr_, c);
+        cairo_set_line_width(cr_, 1.0);
+        cairo_rectangle(cr_, x + 0.5, y + 0.5, w - 1, h - 1);
+        cairo_stroke(cr_);
+    }
+
+    // The PNG at `path` and the PDF at vector_path(path); `title` goes into the PDF's metadata.
+    void write(const std::string& path, const std::string& title) const {
+        {
+            cairo_surface_t* img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w_, h_);
+            cairo_t* c = cairo_create(img);
+            replay(c, false);
+            cairo_destroy(c);
+            cairo_surface_flush(img);
+            const std::string tmp = path + ".tmp";
+            cairo_status_t st = cairo_surface_status(img);
+            if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_write_to_png(img, tmp.c_str());
+            cairo_surface_destroy(img);
+            if (st != CAIRO_STATUS_SUCCESS) {
+                std::remove(tmp.c_str());
+                write_error("PNG", path, cairo_status_to_string(st));
+            }
+            commit("PNG", tmp, path);
+        }
+        const std::string pdf = vector_path(path), tmp = pdf + ".tmp";
+        cairo_surface_t* doc =
+            cairo_pdf_surface_create(tmp.c_str(), w_ * kPointsPerPixel, h_ * kPointsPerPixel);
+        // Fixed creation date: the same figure gives the same bytes.
+        cairo_pdf_surface_set_metadata(doc, CAIRO_PDF_METADATA_CREATE_DATE, "2000-01-01T00:00:00Z");
+        cairo_pdf_surface_set_metadata(doc, CAIRO_PDF_METADATA_CREATOR, "seisph");
+        if (!title.empty())
+            cairo_pdf_surface_set_metadata(doc, CAIRO_PDF_METADATA_TITLE,
+                                           clean_utf8(title).c_str());
+        cairo_t* c = cairo_create(doc);
+        cairo_scale(c, kPointsPerPixel, kPointsPerPixel);
+        replay(c, true);
+        cairo_destroy(c);
+        cairo_surface_finish(doc);
+        const cairo_status_t st = cairo_surface_status(doc);
+        cairo_surface_destroy(doc);
+        if (st != CAIRO_STATUS_SUCCESS) {
+            std::remove(tmp.c_str());
+            write_error("PDF", pdf, cairo_status_to_string(st));
+        }
+        commit("PDF", tmp, pdf);
+    }
+
+  private:
+    void replay(cairo_t* c, bool vector) const {
+        set_colour(c, {255, 255, 255});
+        cairo_paint(c);
+        if (under) {
+            cairo_save(c);
+            under(c, vector);
+            cairo_restore(c);
+        }
+        cairo_set_source_surface(c, rec_, 0, 0);
+        cairo_paint(c);
+    }
+
+    int w_, h_;
+    cairo_surface_t* rec_ = nullptr;
+    cairo_t* cr_ = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Figure building blocks
 
 struct Box {
     int x = 0, y = 0, w = 1, h = 1;
@@ -612,13 +530,23 @@ Axis make_axis(const Range& r, bool log, double pad) {
     return {r.lo - p, r.hi + p, false};
 }
 
+// "1e-6" as 10⁻⁶ (a log axis's decades).
+std::string power_of_ten(int e) {
+    static const char* kSup[] = {"\u2070", "\u00b9", "\u00b2", "\u00b3", "\u2074",
+                                 "\u2075", "\u2076", "\u2077", "\u2078", "\u2079"};
+    std::string s = "10";
+    if (e < 0) s += "\u207b";
+    for (char d : std::to_string(std::abs(e))) s += kSup[d - '0'];
+    return s;
+}
+
 struct Ticks {
     std::vector<double> major, minor;
     std::vector<std::string> labels;
-    int max_w = 0;
+    double max_w = 0;
 };
 
-Ticks make_ticks(const Axis& ax, int max_ticks) {
+Ticks make_ticks(const Canvas& cv, const Axis& ax, int max_ticks) {
     Ticks t;
     if (ax.log) {
         t.major = log_ticks(ax.lo, ax.hi, max_ticks);
@@ -638,7 +566,7 @@ Ticks make_ticks(const Axis& ax, int max_ticks) {
         if (decades) {
             for (double v : t.major) {
                 const int e = static_cast<int>(std::lround(std::log10(v)));
-                t.labels.push_back(e >= -2 && e <= 3 ? format_number(v) : "1e" + std::to_string(e));
+                t.labels.push_back(e >= -2 && e <= 3 ? format_number(v) : power_of_ten(e));
             }
         } else if (t.major.size() < 2) {
             for (double v : t.major) t.labels.push_back(format_number(v));
@@ -653,19 +581,23 @@ Ticks make_ticks(const Axis& ax, int max_ticks) {
         const double step = t.major.size() >= 2 ? t.major[1] - t.major[0] : ax.hi - ax.lo;
         t.labels = format_ticks(t.major, step);
     }
-    for (const auto& l : t.labels) t.max_w = std::max(t.max_w, tw(l));
+    for (auto& l : t.labels) {
+        // A typographic minus, as in print.
+        if (!l.empty() && l[0] == '-') l = "\u2212" + l.substr(1);
+        t.max_w = std::max(t.max_w, cv.tw(l, kTick));
+    }
     return t;
 }
 
 // As many ticks as the axis length allows without labels touching.
-Ticks fit_ticks(const Axis& ax, int len, bool horizontal) {
+Ticks fit_ticks(const Canvas& cv, const Axis& ax, int len, bool horizontal) {
     const int per = horizontal ? 90 : 55;
     for (int n = std::clamp(len / per, 2, horizontal ? 12 : 10);; --n) {
-        Ticks t = make_ticks(ax, n);
+        Ticks t = make_ticks(cv, ax, n);
         double gap = kInf;
         for (std::size_t i = 1; i < t.major.size(); ++i)
             gap = std::min(gap, std::abs(ax.frac(t.major[i]) - ax.frac(t.major[i - 1])) * len);
-        const int need = horizontal ? t.max_w + 16 : th() + 10;
+        const double need = horizontal ? t.max_w + 16 : cv.th(kTick) + 10;
         if (gap >= need) return t;
         if (n <= 2) {
             // Too short even for two labels: keep the tick nearest the middle.
@@ -683,6 +615,7 @@ Ticks fit_ticks(const Axis& ax, int len, bool horizontal) {
     }
 }
 
+// Pixel column / row of a value; its centre is at +0.5 in Cairo's coordinates.
 int xpix(const Box& b, const Axis& ax, double v) {
     return b.x + static_cast<int>(std::lround(ax.frac(v) * (b.w - 1)));
 }
@@ -690,58 +623,64 @@ int ypix(const Box& b, const Axis& ay, double v) {
     return b.y + b.h - 1 - static_cast<int>(std::lround(ay.frac(v) * (b.h - 1)));
 }
 
-void draw_grid(Image& im, const Box& b, const Axis& ax, const Ticks& tx, const Axis& ay,
+void draw_grid(const Canvas& cv, const Box& b, const Axis& ax, const Ticks& tx, const Axis& ay,
                const Ticks& ty) {
-    for (double v : tx.major) im.fill_rect(xpix(b, ax, v), b.y, 1, b.h, kGrid);
-    for (double v : ty.major) im.fill_rect(b.x, ypix(b, ay, v), b.w, 1, kGrid);
+    for (double v : tx.major) cv.vline(xpix(b, ax, v), b.y, b.h, kGrid);
+    for (double v : ty.major) cv.hline(b.x, ypix(b, ay, v), b.w, kGrid);
 }
 
-void draw_x_axis(Image& im, const Box& b, const Axis& ax, const Ticks& t, bool labels) {
+void draw_x_axis(const Canvas& cv, const Box& b, const Axis& ax, const Ticks& t, bool labels) {
     const int y0 = b.y + b.h;
-    for (double v : t.minor) im.fill_rect(xpix(b, ax, v), y0, 1, kTickLen / 2 + 1, kInk);
+    for (double v : t.minor) cv.vline(xpix(b, ax, v), y0, kTickLen / 2 + 1, kInk);
     for (std::size_t i = 0; i < t.major.size(); ++i) {
         const int x = xpix(b, ax, t.major[i]);
-        im.fill_rect(x, y0, 1, kTickLen + 1, kInk);
-        if (labels) im.text(x - tw(t.labels[i]) / 2, y0 + kTickLen + kGap, t.labels[i], kInk, kS);
+        cv.vline(x, y0, kTickLen + 1, kInk);
+        if (labels) cv.text(x + 0.5, y0 + kTickLen + kGap, t.labels[i], kInk, kTick, 0);
     }
 }
 
-void draw_y_axis(Image& im, const Box& b, const Axis& ay, const Ticks& t) {
+void draw_y_axis(const Canvas& cv, const Box& b, const Axis& ay, const Ticks& t) {
+    // Digits centred on the tick: their height is about 0.73 em in DejaVu Sans.
+    const double centre = cv.ascent(kTick) - 0.365 * kTick;
     for (double v : t.minor)
-        im.fill_rect(b.x - kTickLen / 2 - 1, ypix(b, ay, v), kTickLen / 2 + 1, 1, kInk);
+        cv.hline(b.x - kTickLen / 2 - 1, ypix(b, ay, v), kTickLen / 2 + 1, kInk);
     for (std::size_t i = 0; i < t.major.size(); ++i) {
         const int y = ypix(b, ay, t.major[i]);
-        im.fill_rect(b.x - kTickLen - 1, y, kTickLen + 1, 1, kInk);
-        im.text(b.x - kTickLen - kGap - tw(t.labels[i]), y - cap_centre(), t.labels[i], kInk, kS);
+        cv.hline(b.x - kTickLen - 1, y, kTickLen + 1, kInk);
+        cv.text(b.x - kTickLen - kGap - 1, y + 0.5 - centre, t.labels[i], kInk, kTick, 1);
     }
 }
 
-void frame(Image& im, const Box& b) {
-    im.rect(b.x - 1, b.y - 1, b.w + 2, b.h + 2, kInk);
+void frame(const Canvas& cv, const Box& b) {
+    cv.rect(b.x - 1, b.y - 1, b.w + 2, b.h + 2, kInk);
 }
 
 // Vertical label centred on [y, y+len), its left edge at x. It may overhang that span by up
-// to `slack` at each end (a flat domain still gets a readable label), staying on the image.
-void vertical_label(Image& im, int x, int y, int len, const std::string& s, int slack = 0) {
+// to `slack` at each end (a flat domain still gets a readable label), staying on the figure.
+void vertical_label(const Canvas& cv, int x, int y, int len, const std::string& s, int slack = 0) {
     const int lo = std::max(kPad / 2, y - slack),
-              hi = std::min(im.height() - kPad / 2, y + len + slack);
+              hi = std::min(cv.height() - kPad / 2, y + len + slack);
     const int mid = y + len / 2, room = 2 * std::min(mid - lo, hi - mid);
-    int scale = kS;
-    const std::string t = fit(s, std::max(room, 0), scale);
-    im.text(x + (th() - th(scale)), mid - tw(t, scale) / 2, t, kInk, scale, true);
+    double size = kLabel;
+    const std::string t = cv.fit(s, std::max(room, 0), size);
+    cv.text(x + (cv.th() - cv.th(size)), mid, t, kInk, size, 0, true);
 }
 
 // Draws the title with its top at y; returns the height it takes including the gap below.
-int draw_title(Image& im, const std::string& title, int y) {
+int draw_title(const Canvas& cv, const std::string& title, int y) {
     if (title.empty()) return 0;
-    int scale = kTitleScale;
-    const std::string t = fit(title, im.width() - 2 * kPad, scale);
-    im.text((im.width() - tw(t, scale)) / 2, y, t, kInk, scale);
-    return th(scale) + 12;
+    double size = kTitle;
+    const std::string t = cv.fit(title, cv.width() - 2 * kPad, size);
+    cv.text(cv.width() / 2.0, y, t, kInk, size, 0);
+    return static_cast<int>(std::ceil(cv.th(kTitle))) + 10;
 }
 
-int title_height(const std::string& title) {
-    return title.empty() ? 0 : th(kTitleScale) + 12;
+int title_height(const Canvas& cv, const std::string& title) {
+    return title.empty() ? 0 : static_cast<int>(std::ceil(cv.th(kTitle))) + 10;
+}
+
+int line_h(const Canvas& cv, double size = kLabel) {
+    return static_cast<int>(std::ceil(cv.th(size)));
 }
 
 }  // namespace
@@ -759,6 +698,11 @@ double estimate_spacing(double wx, double wy, std::size_t n) {
     return (s + std::sqrt(s * s + 4 * m * wx * wy)) / (2 * m);
 }
 
+// Beyond this many markers the PDF holds the particle layer as an image at the PNG's
+// resolution (axes, text and overlays stay vector): 10^6 rectangles make a PDF of tens of MB
+// that viewers render slowly, and at that density the markers are below a pixel anyway.
+constexpr std::size_t kVectorMarkers = 200000;
+
 }  // namespace
 
 void scatter_png(const std::string& path, std::span<const double> x, std::span<const double> y,
@@ -769,8 +713,9 @@ void scatter_png(const std::string& path, std::span<const double> x, std::span<c
 void scatter_png(const std::string& path, std::span<const double> x, std::span<const double> y,
                  std::span<const double> value, std::span<const double> grey_x,
                  std::span<const double> grey_y, const ScatterSpec& spec) {
-    Image im(spec.width, spec.height);
-    const int W = im.width(), H = im.height();
+    Canvas cv(spec.width, spec.height);
+    cairo_t* cr = cv.cr();
+    const int W = cv.width(), H = cv.height();
     // Mismatched lengths are a caller bug, but losing a figure must never end a long run.
     const std::size_t n = std::min({x.size(), y.size(), value.size()});
     const std::size_t gn = std::min(grey_x.size(), grey_y.size());
@@ -820,29 +765,32 @@ void scatter_png(const std::string& path, std::span<const double> x, std::span<c
     if (!(pad > 0)) pad = std::max(0.5, 0.1 * std::max(std::abs(rx.lo), std::abs(ry.lo)));
     const Axis ax(rx.lo - pad, rx.hi + pad, false), ay(ry.lo - pad, ry.hi + pad, false);
 
-    // Colour bar block to the right: bar, ticks, labels, field label; stats above/below.
+    // Colour bar block to the right: bar, ticks, labels, field label; statistics above/below.
     const int bar_w = 22;
-    const Ticks cb_est = make_ticks(Axis(vmin, vmax, false), 8);
-    const std::string s_max = rv.empty() ? "max -" : "max " + format_number(rv.hi);
-    const std::string s_min = rv.empty() ? "min -" : "min " + format_number(rv.lo);
+    const int lh = line_h(cv);
+    const Ticks cb_est = make_ticks(cv, Axis(vmin, vmax, false), 8);
+    const std::string s_max = rv.empty() ? "max \u2013" : "max " + format_number(rv.hi);
+    const std::string s_min = rv.empty() ? "min \u2013" : "min " + format_number(rv.lo);
     const std::string s_nan = "NaN " + std::to_string(nan_count);
-    const int stats_w = std::max({tw(s_max), tw(s_min), nan_count ? tw(s_nan) + 22 : 0});
-    int cb_w = 26 + std::max(bar_w + kTickLen + kGap + cb_est.max_w +
-                                 (spec.field_label.empty() ? 0 : 12 + th()),
-                             stats_w);
+    const double stats_w = std::max(
+        {cv.tw(s_max, kSmall), cv.tw(s_min, kSmall), nan_count ? cv.tw(s_nan, kSmall) + 22 : 0.0});
+    double cb_w = 26 + std::max(bar_w + kTickLen + kGap + cb_est.max_w +
+                                    (spec.field_label.empty() ? 0 : 12 + lh),
+                                stats_w);
     if (!spec.categories.empty()) {
-        cb_w = 26 + tw(spec.field_label);
+        cb_w = 26 + cv.tw(spec.field_label);
         for (const auto& [label, colour] : spec.categories)
-            cb_w = std::max(cb_w, 26 + th() + 10 + tw(label));
+            cb_w = std::max(cb_w, 26 + lh + 10 + cv.tw(label));
     }
 
-    const int title_h = title_height(spec.title);
+    const int title_h = title_height(cv, spec.title);
     const int top = kPad + title_h;
-    const int bottom = kPad + kTickLen + kGap + th() + (spec.x_label.empty() ? 0 : 10 + th());
-    const int ylab_w = spec.y_label.empty() ? 0 : th() + 10;
-    const int ytick_w = make_ticks(ay, 10).max_w;
+    const int tick_h = line_h(cv, kTick);
+    const int bottom = kPad + kTickLen + kGap + tick_h + (spec.x_label.empty() ? 0 : 8 + lh);
+    const int ylab_w = spec.y_label.empty() ? 0 : lh + 10;
+    const int ytick_w = static_cast<int>(std::ceil(make_ticks(cv, ay, 10).max_w));
     const int left = kPad + ylab_w + ytick_w + kTickLen + kGap;
-    const int avail_w = std::max(20, W - left - cb_w - kPad - 10);
+    const int avail_w = std::max(20, W - left - static_cast<int>(std::ceil(cb_w)) - kPad - 10);
     const int avail_h = std::max(20, H - top - bottom);
 
     Box box;
@@ -858,170 +806,231 @@ void scatter_png(const std::string& path, std::span<const double> x, std::span<c
     box.x = left + (avail_w - box.w) / 2;
     box.y = top + (avail_h - box.h) / 2;
     const double sx = box.w / (ax.hi - ax.lo), sy = box.h / (ay.hi - ay.lo);
-    // The title sits on the box, not on the image edge, when equal aspect leaves space.
-    draw_title(im, spec.title, box.y - title_h);
+    // The title sits on the box, not on the figure's edge, when equal aspect leaves space.
+    draw_title(cv, spec.title, box.y - title_h);
 
-    // Markers: squares of exactly d tile a lattice; edges are rounded from continuous
-    // coordinates so neighbours share an edge instead of leaving hairline gaps.
+    // Markers, one path per colour (grey underneath), under everything else. Squares of exactly
+    // d tile a lattice: in the PNG their edges are rounded to pixel edges from continuous
+    // coordinates and drawn without antialiasing, so neighbours share an edge instead of leaving
+    // hairline gaps. In the PDF each square overlaps its neighbours by a pixel (0.5 pt): viewers
+    // antialias each square alone, and abutting ones would show the white page at their edges.
     const double hx = d > 0 ? std::max(0.5 * d * sx, 0.5) : 4.0;
     const double hy = d > 0 ? std::max(0.5 * d * sy, 0.5) : 4.0;
+    const bool discs = spec.disc_markers && hx > 1.0;
     const int bx1 = box.x + box.w, by1 = box.y + box.h;
-    auto marker = [&](double px, double py, Rgb c) {
-        const double cx = box.x + (px - ax.lo) * sx, cy = box.y + (ay.hi - py) * sy;
-        if (spec.disc_markers && hx > 1.0) {
-            const double r = std::min(hx, hy);
-            const int ya = std::max(box.y, static_cast<int>(std::ceil(cy - r - 0.5)));
-            const int yb = std::min(by1 - 1, static_cast<int>(std::floor(cy + r - 0.5)));
-            for (int j = ya; j <= yb; ++j) {
-                const double dy = j + 0.5 - cy, w = std::sqrt(std::max(0.0, r * r - dy * dy));
-                const int xa = std::max(box.x, static_cast<int>(std::lround(cx - w)));
-                const int xb = std::min(bx1, static_cast<int>(std::lround(cx + w)));
-                im.fill_rect(xa, j, xb - xa, 1, c);
-            }
-            return;
-        }
-        // Edges widened by 1e-3 px: lattice coordinates a round-off apart (0.95 + 0.1 vs
-        // 1.05) would otherwise round to opposite sides of a pixel edge, leaving a white line.
-        constexpr double kEdge = 1e-3;
-        int xa = static_cast<int>(std::lround(cx - hx - kEdge)),
-            xb = static_cast<int>(std::lround(cx + hx + kEdge));
-        int ya = static_cast<int>(std::lround(cy - hy - kEdge)),
-            yb = static_cast<int>(std::lround(cy + hy + kEdge));
-        if (xb <= xa) xb = xa + 1;
-        if (yb <= ya) yb = ya + 1;
-        xa = std::max(xa, box.x), ya = std::max(ya, box.y);
-        xb = std::min(xb, bx1), yb = std::min(yb, by1);
-        im.fill_rect(xa, ya, xb - xa, yb - ya, c);
-    };
-
+    constexpr std::uint32_t kGreyKey = 0, kNanKey = 257, kCatKey = 258;
+    std::vector<std::uint32_t> key(gn + n, ~0u);
     for (std::size_t i = 0; i < gn; ++i)
-        if (ok(grey_x[i], grey_y[i])) marker(grey_x[i], grey_y[i], kGreyPoint);
-    Rgb lut[256];
-    for (int i = 0; i < 256; ++i) lut[i] = colormap_viridis(i / 255.0);
+        if (ok(grey_x[i], grey_y[i])) key[i] = kGreyKey;
     const double inv = 255.0 / (0.5 * vmax - 0.5 * vmin);  // halves: v - vmin may overflow
     for (std::size_t i = 0; i < n; ++i) {
         if (!ok(x[i], y[i])) continue;
         const double v = value[i];
-        Rgb c = kNanColour;
-        if (std::isfinite(v) && !spec.categories.empty()) {
+        if (!std::isfinite(v)) {
+            key[gn + i] = kNanKey;
+        } else if (!spec.categories.empty()) {
             const double k =
                 std::clamp(std::round(v), 0.0, static_cast<double>(spec.categories.size() - 1));
-            c = spec.categories[static_cast<std::size_t>(k)].second;
-        } else if (std::isfinite(v)) {
+            key[gn + i] = kCatKey + static_cast<std::uint32_t>(k);
+        } else {
             const double t = (0.5 * v - 0.5 * vmin) * inv;
-            c = lut[t > 0 ? static_cast<int>(std::min(t, 255.0) + 0.5) : 0];
+            key[gn + i] = 1 + (t > 0 ? static_cast<std::uint32_t>(std::min(t, 255.0) + 0.5) : 0);
         }
-        marker(x[i], y[i], c);
+    }
+    const std::uint32_t nkeys = kCatKey + static_cast<std::uint32_t>(spec.categories.size());
+    std::vector<std::size_t> start(nkeys + 1, 0), order(key.size());
+    for (std::uint32_t k : key)
+        if (k < nkeys) ++start[k + 1];
+    for (std::uint32_t k = 0; k < nkeys; ++k) start[k + 1] += start[k];
+    {
+        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < key.size(); ++i)
+            if (key[i] < nkeys) order[fill[key[i]]++] = i;
+    }
+    auto key_colour = [&](std::uint32_t k) -> Rgb {
+        if (k == kGreyKey) return kGreyPoint;
+        if (k == kNanKey) return kNanColour;
+        if (k >= kCatKey) return spec.categories[k - kCatKey].second;
+        return colormap_viridis((k - 1) / 255.0);
+    };
+    auto draw_markers = [&](cairo_t* c, bool vector) {
+        cairo_save(c);
+        cairo_rectangle(c, box.x, box.y, box.w, box.h);
+        cairo_clip(c);
+        cairo_set_antialias(c, discs ? CAIRO_ANTIALIAS_DEFAULT : CAIRO_ANTIALIAS_NONE);
+        for (std::uint32_t k = 0; k < nkeys; ++k) {
+            if (start[k] == start[k + 1]) continue;
+            for (std::size_t j = start[k]; j < start[k + 1]; ++j) {
+                const std::size_t i = order[j];
+                const double px = i < gn ? grey_x[i] : x[i - gn];
+                const double py = i < gn ? grey_y[i] : y[i - gn];
+                const double cx = box.x + (px - ax.lo) * sx, cy = box.y + (ay.hi - py) * sy;
+                if (discs) {
+                    cairo_new_sub_path(c);
+                    cairo_arc(c, cx, cy, std::min(hx, hy), 0, 2 * M_PI);
+                    continue;
+                }
+                // Edges widened by 1e-3 px: lattice coordinates a round-off apart (0.95 + 0.1
+                // vs 1.05) would otherwise round to opposite sides of a pixel edge.
+                constexpr double kEdge = 1e-3;
+                const double seam = vector ? 1.0 : 0.0;
+                double xa = std::round(cx - hx - kEdge), xb = std::round(cx + hx + kEdge);
+                double ya = std::round(cy - hy - kEdge), yb = std::round(cy + hy + kEdge);
+                if (xb <= xa) xb = xa + 1;
+                if (yb <= ya) yb = ya + 1;
+                if (xb < box.x || xa > bx1 || yb < box.y || ya > by1) continue;
+                cairo_rectangle(c, xa - seam, ya - seam, xb - xa + 2 * seam, yb - ya + 2 * seam);
+            }
+            set_colour(c, key_colour(k));
+            cairo_fill(c);
+        }
+        cairo_restore(c);
+    };
+    if (count <= kVectorMarkers) {
+        cv.under = draw_markers;
+    } else {
+        cv.under = [&](cairo_t* c, bool) {
+            cairo_surface_t* layer = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, W, H);
+            cairo_t* lc = cairo_create(layer);
+            draw_markers(lc, false);
+            cairo_destroy(lc);
+            cairo_surface_flush(layer);
+            cairo_set_source_surface(c, layer, 0, 0);
+            cairo_pattern_set_filter(cairo_get_source(c), CAIRO_FILTER_NEAREST);
+            cairo_rectangle(c, box.x, box.y, box.w, box.h);
+            cairo_fill(c);
+            cairo_surface_destroy(layer);
+        };
     }
 
-    // Overlays: segments clipped to the plot box; dashes of 12 px with 8 px gaps.
+    // Overlays, clipped to the plot box; dashes of 12 px with 8 px gaps.
+    cairo_save(cr);
+    cairo_rectangle(cr, box.x, box.y, box.w, box.h);
+    cairo_clip(cr);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
     for (const Overlay& o : spec.overlays) {
         const std::size_t m = std::min(o.x.size(), o.y.size());
-        double run = 0;
-        for (std::size_t k = 0; k + 1 < m; ++k) {
-            if (!ok(o.x[k], o.y[k]) || !ok(o.x[k + 1], o.y[k + 1])) continue;
-            double x0 = box.x + (o.x[k] - ax.lo) * sx, y0 = box.y + (ay.hi - o.y[k]) * sy;
-            double x1 = box.x + (o.x[k + 1] - ax.lo) * sx, y1 = box.y + (ay.hi - o.y[k + 1]) * sy;
-            const double len = std::hypot(x1 - x0, y1 - y0);
-            if (!clip_segment(x0, y0, x1, y1, box.x, box.y, bx1 - 1, by1 - 1)) {
-                run += len;
+        bool pen = false;
+        for (std::size_t k = 0; k < m; ++k) {
+            if (!ok(o.x[k], o.y[k])) {
+                pen = false;
                 continue;
             }
-            if (!o.dashed) {
-                im.line(x0, y0, x1, y1, o.colour, o.thickness);
-                continue;
-            }
-            const double l = std::hypot(x1 - x0, y1 - y0);
-            for (double a = 0; a < l;) {
-                const double phase = std::fmod(run + a, 20.0);
-                const double b = std::min(l, a + (phase < 12 ? 12 - phase : 20 - phase));
-                if (phase < 12)
-                    im.line(x0 + (x1 - x0) * a / l, y0 + (y1 - y0) * a / l, x0 + (x1 - x0) * b / l,
-                            y0 + (y1 - y0) * b / l, o.colour, o.thickness);
-                a = b;
-            }
-            run += len;
+            const double X = box.x + (o.x[k] - ax.lo) * sx, Y = box.y + (ay.hi - o.y[k]) * sy;
+            pen ? cairo_line_to(cr, X, Y) : cairo_move_to(cr, X, Y);
+            pen = true;
         }
+        const double dash[] = {12.0, 8.0};
+        cairo_set_dash(cr, dash, o.dashed ? 2 : 0, 0);
+        cairo_set_line_cap(cr, o.dashed ? CAIRO_LINE_CAP_BUTT : CAIRO_LINE_CAP_ROUND);
+        cairo_set_line_width(cr, o.thickness);
+        set_colour(cr, o.colour);
+        cairo_stroke(cr);
     }
+    cairo_set_dash(cr, nullptr, 0, 0);
+    cairo_restore(cr);
     {
-        int ly = box.y + 8, lw = 0, rows = 0;
+        int rows = 0;
+        double lw = 0;
         for (const Overlay& o : spec.overlays)
-            if (!o.label.empty()) lw = std::max(lw, kSwatchPx + 8 + tw(o.label)), ++rows;
+            if (!o.label.empty()) lw = std::max(lw, kSwatchPx + 8 + cv.tw(o.label, kTick)), ++rows;
         if (rows) {
-            im.fill_rect(box.x + 4, box.y + 4, lw + 16, rows * (th() + 8) + 8, {255, 255, 255});
-            im.rect(box.x + 4, box.y + 4, lw + 16, rows * (th() + 8) + 8, kInk);
+            const int row_h = line_h(cv, kTick) + 6;
+            const Rgb white{255, 255, 255};
+            cv.rect(box.x + 4, box.y + 4, static_cast<int>(std::ceil(lw)) + 16, rows * row_h + 8,
+                    kInk, &white);
+            int ly = box.y + 8;
             for (const Overlay& o : spec.overlays) {
                 if (o.label.empty()) continue;
-                const int yc = ly + 4 + cap_centre();
-                im.line(box.x + 12, yc, box.x + 12 + kSwatchPx, yc, o.colour, o.thickness);
-                im.text(box.x + 12 + kSwatchPx + 8, ly + 4, o.label, kInk, kS);
-                ly += th() + 8;
+                const double yc = ly + 4 + cv.ascent(kTick) - 0.365 * kTick;
+                const double dash[] = {12.0, 8.0};
+                cairo_set_dash(cr, dash, o.dashed ? 2 : 0, 0);
+                cairo_set_line_width(cr, o.thickness);
+                set_colour(cr, o.colour);
+                cairo_move_to(cr, box.x + 12, yc);
+                cairo_line_to(cr, box.x + 12 + kSwatchPx, yc);
+                cairo_stroke(cr);
+                cairo_set_dash(cr, nullptr, 0, 0);
+                cv.text(box.x + 12 + kSwatchPx + 8, ly + 4, o.label, kInk, kTick);
+                ly += row_h;
             }
         }
     }
 
-    frame(im, box);
-    const Ticks tx = fit_ticks(ax, box.w, true), ty = fit_ticks(ay, box.h, false);
-    draw_x_axis(im, box, ax, tx, true);
-    draw_y_axis(im, box, ay, ty);
+    frame(cv, box);
+    const Ticks tx = fit_ticks(cv, ax, box.w, true), ty = fit_ticks(cv, ay, box.h, false);
+    draw_x_axis(cv, box, ax, tx, true);
+    draw_y_axis(cv, box, ay, ty);
     if (!spec.x_label.empty()) {
-        int scale = kS;
-        const std::string t = fit(spec.x_label, W - 2 * kPad, scale);
-        im.text(box.x + (box.w - tw(t, scale)) / 2, by1 + kTickLen + kGap + th() + 10, t, kInk,
-                scale);
+        double size = kLabel;
+        const std::string t = cv.fit(spec.x_label, W - 2 * kPad, size);
+        cv.text(box.x + box.w / 2.0, by1 + kTickLen + kGap + tick_h + 8, t, kInk, size, 0);
     }
     if (!spec.y_label.empty())
-        vertical_label(im, box.x - kTickLen - kGap - std::max(ytick_w, ty.max_w) - 10 - th(), box.y,
-                       box.h, spec.y_label, H);
+        vertical_label(
+            cv, box.x - kTickLen - kGap - std::max(ytick_w, static_cast<int>(ty.max_w)) - 10 - lh,
+            box.y, box.h, spec.y_label, H);
 
     if (!spec.categories.empty()) {
         // A legend of the categories instead of the colour bar.
-        const int line_h = th() + 10;
-        const int group_h = line_h * static_cast<int>(spec.categories.size() + 1);
+        const int row = lh + 10;
+        const int group_h = row * static_cast<int>(spec.categories.size() + 1);
         int gy =
             std::clamp(box.y + box.h / 2 - group_h / 2, top, std::max(top, H - kPad - group_h));
         const int cx = bx1 + 26;
-        if (!spec.field_label.empty()) im.text(cx, gy, spec.field_label, kInk, kS);
-        gy += line_h;
+        if (!spec.field_label.empty()) cv.text(cx, gy, spec.field_label, kInk);
+        gy += row;
         for (const auto& [label, colour] : spec.categories) {
-            im.fill_rect(cx, gy, th(), th(), colour);
-            im.rect(cx, gy, th(), th(), kInk);
-            im.text(cx + th() + 10, gy, label, kInk, kS);
-            gy += line_h;
+            cv.rect(cx, gy + 2, lh - 4, lh - 4, kInk, &colour);
+            cv.text(cx + lh + 6, gy, label, kInk);
+            gy += row;
         }
-        im.write_png(path);
+        cv.write(path, spec.title);
         return;
     }
     // Colour bar, at least ~200 px tall so its ticks stay readable beside a flat domain.
-    const int line_h = th() + 8;
-    const int below = line_h * (nan_count ? 2 : 1);
-    const int cb_h =
-        std::max({box.h - line_h - below, std::min(220, avail_h - line_h - below), 40});
-    const int group_h = line_h + cb_h + below;
+    const int srow = line_h(cv, kSmall) + 6;
+    const int below = srow * (nan_count ? 2 : 1);
+    const int cb_h = std::max({box.h - srow - below, std::min(220, avail_h - srow - below), 40});
+    const int group_h = srow + cb_h + below;
     const int gy =
         std::clamp(box.y + box.h / 2 - group_h / 2, top, std::max(top, H - kPad - group_h));
-    const int cx = bx1 + 26, cy = gy + line_h;
-    for (int j = 0; j < cb_h; ++j)
-        im.fill_rect(cx, cy + j, bar_w, 1, colormap_viridis(1.0 - (j + 0.5) / cb_h));
-    im.rect(cx - 1, cy - 1, bar_w + 2, cb_h + 2, kInk);
+    const int cx = bx1 + 26, cy = gy + srow;
+    {
+        // The colour map as a gradient: smooth in the PDF, viridis row by row in the PNG.
+        cairo_pattern_t* g = cairo_pattern_create_linear(0, cy + cb_h, 0, cy);
+        for (int k = 0; k < 256; ++k) {
+            const Rgb c = colormap_viridis(k / 255.0);
+            cairo_pattern_add_color_stop_rgb(g, k / 255.0, c.r / 255.0, c.g / 255.0, c.b / 255.0);
+        }
+        cairo_rectangle(cr, cx, cy, bar_w, cb_h);
+        cairo_set_source(cr, g);
+        cairo_fill(cr);
+        cairo_pattern_destroy(g);
+    }
+    cv.rect(cx - 1, cy - 1, bar_w + 2, cb_h + 2, kInk);
     const Axis av(vmin, vmax, false);
-    const Ticks tc = make_ticks(av, std::clamp(cb_h / 45, 2, 8));
+    const Ticks tc = make_ticks(cv, av, std::clamp(cb_h / 45, 2, 8));
+    const double centre = cv.ascent(kTick) - 0.365 * kTick;
     for (std::size_t i = 0; i < tc.major.size(); ++i) {
         const int ty_ =
             cy + cb_h - 1 - static_cast<int>(std::lround(av.frac(tc.major[i]) * (cb_h - 1)));
-        im.fill_rect(cx + bar_w, ty_, kTickLen + 1, 1, kInk);
-        im.text(cx + bar_w + kTickLen + kGap, ty_ - cap_centre(), tc.labels[i], kInk, kS);
+        cv.hline(cx + bar_w, ty_, kTickLen + 1, kInk);
+        cv.text(cx + bar_w + kTickLen + kGap, ty_ + 0.5 - centre, tc.labels[i], kInk, kTick);
     }
-    if (!spec.field_label.empty())
-        vertical_label(im, cx + bar_w + kTickLen + kGap + std::max(tc.max_w, cb_est.max_w) + 12, cy,
-                       cb_h, spec.field_label);
-    im.text(cx, gy, s_max, kFaint, kS);
-    im.text(cx, cy + cb_h + 8, s_min, kFaint, kS);
+    if (!spec.field_label.empty()) {
+        const int lx =
+            cx + bar_w + kTickLen + kGap + static_cast<int>(std::max(tc.max_w, cb_est.max_w)) + 10;
+        vertical_label(cv, lx, cy, cb_h, spec.field_label);
+    }
+    cv.text(cx, gy, s_max, kFaint, kSmall);
+    cv.text(cx, cy + cb_h + 6, s_min, kFaint, kSmall);
     if (nan_count) {
-        im.fill_rect(cx, cy + cb_h + 8 + line_h, th() - 2, th() - 2, kNanColour);
-        im.text(cx + 22, cy + cb_h + 8 + line_h, s_nan, kFaint, kS);
+        const Rgb nan = kNanColour;
+        cv.rect(cx, cy + cb_h + 6 + srow + 2, srow - 8, srow - 8, nan, &nan);
+        cv.text(cx + 22, cy + cb_h + 6 + srow, s_nan, kFaint, kSmall);
     }
-    im.write_png(path);
+    cv.write(path, spec.title);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1039,20 +1048,20 @@ bool usable(double x, double y, bool lx, bool ly) {
     return std::abs(x) < kHuge && std::abs(y) < kHuge && (!lx || x > 0) && (!ly || y > 0);
 }
 
-constexpr int kSwatch = 30;  // legend line sample length
 constexpr int kItemGap = 26;
 
-int legend_item_w(const Series& s) {
-    return kSwatch + 8 + tw(s.label);
+double legend_item_w(const Canvas& cv, const Series& s) {
+    return kSwatchPx + 8 + cv.tw(s.label, kTick);
 }
 
 // Greedy rows of legend entries no wider than max_w; entries without a label are left out.
-std::vector<std::vector<std::size_t>> legend_rows(const std::vector<Series>& ss, int max_w) {
+std::vector<std::vector<std::size_t>> legend_rows(const Canvas& cv, const std::vector<Series>& ss,
+                                                  int max_w) {
     std::vector<std::vector<std::size_t>> rows;
-    int used = 0;
+    double used = 0;
     for (std::size_t i = 0; i < ss.size(); ++i) {
         if (ss[i].label.empty()) continue;
-        const int w = legend_item_w(ss[i]);
+        const double w = legend_item_w(cv, ss[i]);
         if (rows.empty() || used + kItemGap + w > max_w) {
             rows.emplace_back();
             used = w;
@@ -1064,64 +1073,91 @@ std::vector<std::vector<std::size_t>> legend_rows(const std::vector<Series>& ss,
     return rows;
 }
 
-void draw_legend(Image& im, const std::vector<Series>& ss,
+int legend_row_h(const Canvas& cv) {
+    return line_h(cv, kTick) + 6;
+}
+
+void disc(cairo_t* cr, double x, double y, double r, Rgb c) {
+    set_colour(cr, c);
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, x, y, r, 0, 2 * M_PI);
+    cairo_fill(cr);
+}
+
+void draw_legend(const Canvas& cv, const std::vector<Series>& ss,
                  const std::vector<std::vector<std::size_t>>& rows, int x, int w, int y) {
+    cairo_t* cr = cv.cr();
     for (const auto& row : rows) {
-        int total = 0;
-        for (std::size_t i : row) total += legend_item_w(ss[i]) + (total ? kItemGap : 0);
-        int px = x + std::max(0, (w - total) / 2);
-        const int mid = y + cap_centre();
+        double total = 0;
+        for (std::size_t i : row) total += legend_item_w(cv, ss[i]) + (total > 0 ? kItemGap : 0);
+        double px = x + std::max(0.0, (w - total) / 2);
+        const double mid = y + cv.ascent(kTick) - 0.365 * kTick;
         for (std::size_t i : row) {
             const Rgb c = series_colour(ss[i], i);
-            im.line(px, mid, px + kSwatch - 1, mid, c, 2.0);
-            if (ss[i].markers) im.disc(px + kSwatch / 2, mid, 3.5, c);
-            im.text(px + kSwatch + 8, y, ss[i].label, kInk, kS);
-            px += legend_item_w(ss[i]) + kItemGap;
+            set_colour(cr, c);
+            cairo_set_line_width(cr, 2.0);
+            cairo_move_to(cr, px, mid);
+            cairo_line_to(cr, px + kSwatchPx, mid);
+            cairo_stroke(cr);
+            if (ss[i].markers) disc(cr, px + kSwatchPx / 2.0, mid, 3.5, c);
+            cv.text(px + kSwatchPx + 8, y, ss[i].label, kInk, kTick);
+            px += legend_item_w(cv, ss[i]) + kItemGap;
         }
-        y += th() + 8;
+        y += legend_row_h(cv);
     }
 }
 
-void draw_series(Image& im, const Box& b, const Axis& ax, const Axis& ay, const Series& s, Rgb c) {
+// Data to Cairo coordinates: the axis ends are the centres of the box's first and last pixels.
+void draw_series(const Canvas& cv, const Box& b, const Axis& ax, const Axis& ay, const Series& s,
+                 Rgb c) {
+    cairo_t* cr = cv.cr();
     const std::size_t n = std::min(s.x.size(), s.y.size());
     auto good = [&](std::size_t i) { return i < n && usable(s.x[i], s.y[i], ax.log, ay.log); };
-    const double xmin = b.x, xmax = b.x + b.w - 1, ymin = b.y, ymax = b.y + b.h - 1;
-    double px = 0, py = 0;
-    bool prev = false;
+    auto X = [&](double v) { return b.x + 0.5 + ax.frac(v) * (b.w - 1); };
+    auto Y = [&](double v) { return b.y + b.h - 0.5 - ay.frac(v) * (b.h - 1); };
+    const double ymin = b.y, ymax = b.y + b.h;
+    cairo_save(cr);
+    cairo_rectangle(cr, b.x, b.y, b.w, b.h);
+    cairo_clip(cr);
+    set_colour(cr, c);
+    cairo_set_line_width(cr, 2.0);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
     for (std::size_t i = 0; i < n; ++i) {
-        if (!good(i)) {
-            prev = false;
-            continue;
-        }
-        const double X = xmin + ax.frac(s.x[i]) * (b.w - 1);
-        const double Y = ymax - ay.frac(s.y[i]) * (b.h - 1);
-        if (prev) {
-            double x0 = px, y0 = py, x1 = X, y1 = Y;
-            if (clip_segment(x0, y0, x1, y1, xmin, ymin, xmax, ymax))
-                im.line(x0, y0, x1, y1, c, 2.0);
-        }
-        const bool inside = X >= xmin && X <= xmax && Y >= ymin && Y <= ymax;
-        if (const double e = i < s.err.size() ? s.err[i] : 0.0; e > 0 && e < kHuge && inside) {
-            // the bar, clipped to the box (on a log axis a bar reaching y <= 0 runs to the edge)
-            const double lo = s.y[i] - e;
-            const double Yhi = std::max(ymin, ymax - ay.frac(s.y[i] + e) * (b.h - 1));
-            const double Ylo =
-                ay.log && !(lo > 0) ? ymax : std::min(ymax, ymax - ay.frac(lo) * (b.h - 1));
-            im.line(X, Ylo, X, Yhi, c, 1.5);
-            for (double Yc : {Ylo, Yhi})
-                if (Yc > ymin && Yc < ymax) im.line(X - 4, Yc, X + 4, Yc, c, 1.5);
+        if (!good(i)) continue;
+        (i > 0 && good(i - 1)) ? cairo_line_to(cr, X(s.x[i]), Y(s.y[i]))
+                               : cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
+    }
+    cairo_stroke(cr);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!good(i)) continue;
+        const double px = X(s.x[i]), py = Y(s.y[i]);
+        if (const double e = i < s.err.size() ? s.err[i] : 0.0; e > 0 && e < kHuge) {
+            // The bar on the point's pixel column, clipped to the box (on a log axis a bar
+            // reaching y <= 0 runs to the edge).
+            const double bx = std::floor(px) + 0.5, lo = s.y[i] - e;
+            const double yhi = std::max(ymin, Y(s.y[i] + e));
+            const double ylo = ay.log && !(lo > 0) ? ymax : std::min(ymax, Y(lo));
+            cairo_set_line_width(cr, 1.5);
+            cairo_set_line_cap(cr, CAIRO_LINE_CAP_BUTT);
+            cairo_move_to(cr, bx, ylo);
+            cairo_line_to(cr, bx, yhi);
+            for (double yc : {ylo, yhi})
+                if (yc > ymin && yc < ymax)
+                    cairo_move_to(cr, bx - 4, yc), cairo_line_to(cr, bx + 4, yc);
+            cairo_stroke(cr);
         }
         // A point between two gaps would otherwise be invisible.
-        if (inside && (s.markers || (!prev && !good(i + 1))))
-            im.disc(X, Y, s.markers ? 3.5 : 2.0, c);
-        px = X, py = Y, prev = true;
+        const bool alone = !(i > 0 && good(i - 1)) && !good(i + 1);
+        if (s.markers || alone) disc(cr, px, py, s.markers ? 3.5 : 2.0, c);
     }
+    cairo_restore(cr);
 }
 
 void render_panels(const std::string& path, const std::vector<Panel>& panels_in,
                    const LineSpec& spec) {
-    Image im(spec.width, spec.height);
-    const int W = im.width(), H = im.height();
+    Canvas cv(spec.width, spec.height);
+    const int W = cv.width(), H = cv.height();
     const std::vector<Panel> empty_panel{{spec.y_label, {}}};
     const auto& panels = panels_in.empty() ? empty_panel : panels_in;
     const std::size_t np = panels.size();
@@ -1145,8 +1181,9 @@ void render_panels(const std::string& path, const std::vector<Panel>& panels_in,
     std::vector<Axis> ay(np);
     for (std::size_t p = 0; p < np; ++p) ay[p] = make_axis(ry[p], spec.log_y, 0.05);
 
-    const int top = kPad + draw_title(im, spec.title, kPad);
-    const int bottom = kPad + kTickLen + kGap + th() + (spec.x_label.empty() ? 0 : 10 + th());
+    const int lh = line_h(cv), tick_h = line_h(cv, kTick);
+    const int top = kPad + draw_title(cv, spec.title, kPad);
+    const int bottom = kPad + kTickLen + kGap + tick_h + (spec.x_label.empty() ? 0 : 8 + lh);
     const int panel_gap = np > 1 ? 14 : 0;
     bool any_ylabel = false;
     for (const auto& p : panels) any_ylabel = any_ylabel || !p.first.empty();
@@ -1162,23 +1199,24 @@ void render_panels(const std::string& path, const std::vector<Panel>& panels_in,
     auto layout = [&](int left) {
         Layout L;
         L.left = left;
-        L.tx = fit_ticks(ax, std::max(20, W - left - kPad - 30), true);
-        L.right = kPad + std::max(10, L.tx.max_w / 2);
+        L.tx = fit_ticks(cv, ax, std::max(20, W - left - kPad - 30), true);
+        L.right = kPad + std::max(10, static_cast<int>(L.tx.max_w / 2));
         L.box_w = std::max(20, W - left - L.right);
         int legend_h = 0;
         for (const auto& p : panels) {
-            L.rows.push_back(legend_rows(p.second, L.box_w));
-            legend_h += static_cast<int>(L.rows.back().size()) * (th() + 8) +
+            L.rows.push_back(legend_rows(cv, p.second, L.box_w));
+            legend_h += static_cast<int>(L.rows.back().size()) * legend_row_h(cv) +
                         (L.rows.back().empty() ? 0 : 4);
         }
         const int avail = H - top - bottom - legend_h - panel_gap * static_cast<int>(np - 1);
         L.box_h = std::max(20, avail / static_cast<int>(np));
-        int wmax = 0;
+        double wmax = 0;
         for (std::size_t p = 0; p < np; ++p) {
-            L.ty.push_back(fit_ticks(ay[p], L.box_h, false));
+            L.ty.push_back(fit_ticks(cv, ay[p], L.box_h, false));
             wmax = std::max(wmax, L.ty.back().max_w);
         }
-        L.left_needed = kPad + (any_ylabel ? th() + 10 : 0) + wmax + kTickLen + kGap;
+        L.left_needed = kPad + (any_ylabel ? lh + 10 : 0) + static_cast<int>(std::ceil(wmax)) +
+                        kTickLen + kGap + 1;
         return L;
     };
     // Only ever widening the margin guarantees termination and labels that fit.
@@ -1189,30 +1227,27 @@ void render_panels(const std::string& path, const std::vector<Panel>& panels_in,
     Box b;
     for (std::size_t p = 0; p < np; ++p) {
         const auto& ss = panels[p].second;
-        draw_legend(im, ss, L.rows[p], L.left, L.box_w, y);
-        if (!L.rows[p].empty()) y += static_cast<int>(L.rows[p].size()) * (th() + 8) + 4;
+        draw_legend(cv, ss, L.rows[p], L.left, L.box_w, y);
+        if (!L.rows[p].empty()) y += static_cast<int>(L.rows[p].size()) * legend_row_h(cv) + 4;
         b = {L.left, y, L.box_w, L.box_h};
-        draw_grid(im, b, ax, L.tx, ay[p], L.ty[p]);
+        draw_grid(cv, b, ax, L.tx, ay[p], L.ty[p]);
         for (std::size_t i = 0; i < ss.size(); ++i)
-            draw_series(im, b, ax, ay[p], ss[i], series_colour(ss[i], i));
-        if (ry[p].empty()) {
-            const std::string t = "no data";
-            im.text(b.x + (b.w - tw(t)) / 2, b.y + b.h / 2 - cap_centre(), t, kFaint, kS);
-        }
-        frame(im, b);
-        draw_x_axis(im, b, ax, L.tx, p + 1 == np);
-        draw_y_axis(im, b, ay[p], L.ty[p]);
+            draw_series(cv, b, ax, ay[p], ss[i], series_colour(ss[i], i));
+        if (ry[p].empty())
+            cv.text(b.x + b.w / 2.0, b.y + b.h / 2.0 - tick_h / 2.0, "no data", kFaint, kTick, 0);
+        frame(cv, b);
+        draw_x_axis(cv, b, ax, L.tx, p + 1 == np);
+        draw_y_axis(cv, b, ay[p], L.ty[p]);
         if (!panels[p].first.empty())
-            vertical_label(im, kPad, b.y, b.h, panels[p].first, panel_gap / 2);
+            vertical_label(cv, kPad, b.y, b.h, panels[p].first, panel_gap / 2);
         y += L.box_h + panel_gap;
     }
     if (!spec.x_label.empty()) {
-        int scale = kS;
-        const std::string t = fit(spec.x_label, W - 2 * kPad, scale);
-        im.text(b.x + (b.w - tw(t, scale)) / 2, b.y + b.h + kTickLen + kGap + th() + 10, t, kInk,
-                scale);
+        double size = kLabel;
+        const std::string t = cv.fit(spec.x_label, W - 2 * kPad, size);
+        cv.text(b.x + b.w / 2.0, b.y + b.h + kTickLen + kGap + tick_h + 8, t, kInk, size, 0);
     }
-    im.write_png(path);
+    cv.write(path, spec.title);
 }
 
 }  // namespace

@@ -605,7 +605,7 @@ namespace {
 const char* unit_of_field(const std::string& f) {
     if (f == "displacement" || f == "ux" || f == "uy") return "m";
     if (f == "vx" || f == "vy" || f == "speed") return "m/s";
-    if (f == "density") return "kg/m^3";
+    if (f == "density") return "kg/m³";
     if (f == "eps_p") return "-";
     return "Pa";
 }
@@ -701,7 +701,7 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
                       c.name.c_str(), thr, p.time);
         spec.title = title;
         spec.field_label = "displacement";
-        spec.categories = {{std::string("<= ").append(thr).append(" m"), {120, 160, 200}},
+        spec.categories = {{std::string("≤ ").append(thr).append(" m"), {120, 160, 200}},
                            {std::string("> ").append(thr).append(" m (sliding)"), {230, 120, 20}}};
         spec.marker_size_m = c.dx;
         plot::scatter_png((dir / ("sliding_mass_" + std::string(thr) + "m.png")).string(), sx, sy,
@@ -721,7 +721,7 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
                       c.name.c_str());
         spec.title = title;
         spec.field_label =
-            r.strain_field == "eps_p" ? "plastic shear strain eps_p" : "max shear strain (from u)";
+            r.strain_field == "eps_p" ? "plastic shear strain εₚ" : "max shear strain (from u)";
         spec.marker_size_m = c.dx;
         spec.vmin = 0;
         // The colour scale tops at the 99th percentile's double: a few outliers do not wash it out.
@@ -768,9 +768,9 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
         const bool vertical = peak[1] > peak[0];
         std::vector<std::pair<std::string, std::vector<plot::Series>>> panels(3);
         if (vertical)
-            panels[0].first = "uy (m)", panels[1].first = "vy (m/s)", panels[2].first = "ay (m/s2)";
+            panels[0].first = "uy (m)", panels[1].first = "vy (m/s)", panels[2].first = "ay (m/s²)";
         else
-            panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s2)";
+            panels[0].first = "ux (m)", panels[1].first = "vx (m/s)", panels[2].first = "ax (m/s²)";
         std::vector<const MonitorSeries*> all;
         for (const auto& m : monitors) all.push_back(&m);
         if (shaken) all.push_back(&base);
@@ -791,7 +791,7 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
         // Input against monitor spectra, and their ratio: the amplification the slope adds.
         std::vector<std::pair<std::string, std::vector<plot::Series>>> panels(sp.sa.size() > 1 ? 2
                                                                                                : 1);
-        panels[0].first = "Sa (m/s2), 5 %";
+        panels[0].first = "Sa (m/s²), 5 %";
         for (std::size_t k = 0; k < sp.sa.size(); ++k)
             panels[0].second.push_back({sp.names[k], sp.periods, sp.sa[k]});
         if (sp.sa.size() > 1) {
@@ -831,7 +831,7 @@ void write_post_files(const std::filesystem::path& dir, const Case& c, const Pos
         for (std::size_t k = 0; k < tin.size(); ++k) tin[k] = o.t0 + static_cast<double>(k) * o.dt;
         const std::vector<double> span{tin.front(), tin.back()};
         std::vector<std::pair<std::string, std::vector<plot::Series>>> panels(3);
-        panels[0].first = "base ax (m/s2)";
+        panels[0].first = "base ax (m/s²)";
         panels[0].second.push_back({"input", tin, o.a_in});
         panels[0].second.push_back({"+a_y", span, {o.a_y, o.a_y}, {214, 39, 40}});
         panels[0].second.push_back({"-a_y", span, {-o.a_y, -o.a_y}, {214, 39, 40}});

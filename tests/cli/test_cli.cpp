@@ -248,7 +248,8 @@ TEST_CASE("a run writes every output of DESIGN.md section 5, and resolved.toml r
     REQUIRE(r.code == 0);
     for (const char* f :
          {"summary.json", "resolved.toml", "monitors.csv", "particles/final.csv", "case.pvd",
-          "vtk/final.vtu", "vtk/snap_00000.vtu", "final_displacement.png", "monitors.png"})
+          "vtk/final.vtu", "vtk/snap_00000.vtu", "final_displacement.png", "monitors.png",
+          "final_displacement.pdf", "monitors.pdf"})
         CHECK_MESSAGE(fs::exists(out / f), f);
     // case.pvd lists each time once (the last snapshot, at the end time, was listed beside
     // final.vtu with the same time)
@@ -628,6 +629,11 @@ TEST_CASE("--force over a longer run leaves none of its snapshots, other files s
     REQUIRE(fs::exists(out / "vtk/snap_00009.vtu"));
     std::ofstream(out / "notes.txt") << "mine\n";
     std::ofstream(out / "vtk/mine.vtu") << "mine\n";
+    std::ofstream(out / "figure.pdf") << "mine\n";
+    // pictures of a field and a threshold this run does not ask for, PNG and PDF
+    for (const char* f :
+         {"final_speed.png", "final_speed.pdf", "sliding_mass_0.7m.png", "sliding_mass_0.7m.pdf"})
+        std::ofstream(out / f) << "old\n";
     const Result r = seisph_cli("run " + tiny + " --quiet --force --out " + out.string());
     INFO(r.output);
     REQUIRE(r.code == 0);
@@ -636,6 +642,11 @@ TEST_CASE("--force over a longer run leaves none of its snapshots, other files s
     CHECK(vtk ==
           std::set<std::string>{"final.vtu", "mine.vtu", "snap_00000.vtu", "snap_00001.vtu"});
     CHECK(fs::exists(out / "notes.txt"));
+    CHECK(fs::exists(out / "figure.pdf"));
+    for (const char* f :
+         {"final_speed.png", "final_speed.pdf", "sliding_mass_0.7m.png", "sliding_mass_0.7m.pdf"})
+        CHECK_MESSAGE(!fs::exists(out / f), f);
+    CHECK(fs::exists(out / "final_displacement.pdf"));
 }
 
 // Issue 20 (smaller): a full disk (here a file-size limit, which fails a write the same way

@@ -55,8 +55,9 @@ TEST_CASE("seisph post on a finished run reproduces the metrics the run wrote, b
     const fs::path run = slope_run();
     const std::string summary = test::read_file(run / "summary.json");
     const std::string csv = test::read_file(run / "particles/final.csv");
-    for (const char* f : {"slip_surface.csv", "report.md", "final_displacement.png",
-                          "slip_surfaces.png", "monitors.png"})
+    for (const char* f :
+         {"slip_surface.csv", "report.md", "final_displacement.png", "slip_surfaces.png",
+          "monitors.png", "final_displacement.pdf", "slip_surfaces.pdf", "monitors.pdf"})
         CHECK_MESSAGE(fs::exists(run / f), f);
     char sm[64];
     std::snprintf(sm, sizeof sm, "sliding_mass_%gm.png",

@@ -1,7 +1,6 @@
-// Small raster plotting library: particle scatter pictures and line plots written as PNG.
-//
-// Deliberately self-contained (libpng only, embedded bitmap font) so that the simulator can
-// write figures from inside a run without Python or a plotting stack on the cluster node.
+// Figures: particle scatter pictures and line plots, drawn with Cairo (antialiased, DejaVu Sans)
+// and written as PNG and PDF, so that the simulator writes publication figures from inside a
+// run without Python or a plotting stack on the cluster node.
 #pragma once
 
 #include <cstdint>
@@ -41,53 +40,18 @@ std::string format_number(double v, double step = 0.0);
 // Default series palette (matplotlib "tab10"): distinct on white, in print and on screen.
 Rgb palette(std::size_t i);
 
-class Image {
-  public:
-    // Throws std::invalid_argument unless 0 < w, h <= 16384.
-    Image(int w, int h, Rgb bg = {255, 255, 255});
-
-    int width() const { return w_; }
-    int height() const { return h_; }
-
-    // Drawing outside the image is silently clipped; get() throws std::out_of_range.
-    void set(int x, int y, Rgb c);
-    Rgb get(int x, int y) const;
-    // Mixes c over the current pixel with weight alpha in [0,1] (antialiasing).
-    void blend(int x, int y, Rgb c, double alpha);
-
-    void fill_rect(int x, int y, int w, int h, Rgb c);
-    void rect(int x, int y, int w, int h, Rgb c);  // 1 px outline
-    // Antialiased segment between pixel centres; thickness in pixels.
-    void line(double x0, double y0, double x1, double y1, Rgb c, double thickness = 1.0);
-    // Filled disc of all pixels whose centre lies within r of (cx,cy).
-    void disc(double cx, double cy, double r, Rgb c);
-
-    // Bitmap text, glyph cell 6x8 font pixels scaled by `scale`; (x,y) is the top-left of the
-    // text box. vertical = rotated 90 degrees counter-clockwise (reads bottom to top, as a y-axis
-    // label); the box is then text_height() wide and text_width() tall. UTF-8 input: printable
-    // ASCII plus ° ² ³ µ Δ γ ε ρ σ τ φ; anything else draws as '?'.
-    void text(int x, int y, const std::string& s, Rgb c, int scale = 2, bool vertical = false);
-    static int text_width(const std::string& s, int scale = 2);
-    static int text_height(int scale = 2);
-
-    // Row-major RGB, 3 bytes per pixel.
-    const std::vector<std::uint8_t>& pixels() const { return px_; }
-
-    // Written to a temporary name and renamed, so a viewer never sees half a file.
-    // Throws std::runtime_error naming the path on failure.
-    void write_png(const std::string& path) const;
-
-  private:
-    int w_, h_;
-    std::vector<std::uint8_t> px_;
-};
+// Every figure is written twice: the PNG at `path` and the same figure as a PDF (vector
+// lines and text, fonts embedded; the particle layer of a scatter of more than 200,000 points is
+// an image inside it) at vector_path(path), "x.png" -> "x.pdf". Both are written to a temporary
+// name and renamed, so a viewer never sees half a file.
+std::string vector_path(const std::string& png_path);
 
 // A polyline in world coordinates drawn over the particles of a scatter (e.g. a slip surface).
 struct Overlay {
     std::string label;  // empty = not in the legend
     std::vector<double> x, y;
     Rgb colour = {214, 39, 40};
-    double thickness = 3.0;  // pixels
+    double thickness = 3.0;  // pixels of the PNG
     bool dashed = false;
 };
 
