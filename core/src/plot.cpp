@@ -1184,7 +1184,7 @@ void render_panels(const std::string& path, const std::vector<Panel>& panels_in,
     const int lh = line_h(cv), tick_h = line_h(cv, kTick);
     const int top = kPad + draw_title(cv, spec.title, kPad);
     const int bottom = kPad + kTickLen + kGap + tick_h + (spec.x_label.empty() ? 0 : 8 + lh);
-    const int panel_gap = np > 1 ? 14 : 0;
+    const int panel_gap = np > 1 ? 22 : 0;
     bool any_ylabel = false;
     for (const auto& p : panels) any_ylabel = any_ylabel || !p.first.empty();
 

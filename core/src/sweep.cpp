@@ -48,6 +48,18 @@ namespace fs = std::filesystem;
 namespace seisph {
 namespace {
 
+/// A study column or case key as a figure's axis label with its unit: "angle_deg" reads
+/// "angle (°)", "discretisation.spacing" "discretisation.spacing (m)"; anything else as is.
+std::string axis_label(const std::string& name) {
+    static const std::pair<const char*, const char*> kSuffix[] = {
+        {"_deg", "°"}, {"_m", "m"}, {"_s", "s"}, {"_kpa", "kPa"}, {"_m_s2", "m/s²"}};
+    for (const auto& [suffix, unit] : kSuffix)
+        if (name.size() > std::strlen(suffix) && name.ends_with(suffix))
+            return name.substr(0, name.size() - std::strlen(suffix)) + " (" + unit + ")";
+    if (name.ends_with("spacing") || name.ends_with(".dx")) return name + " (m)";
+    return name;
+}
+
 std::string read_text(const fs::path& p) {
     std::ifstream in(p);
     if (!in) return {};
@@ -2598,7 +2610,7 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                 plot::LineSpec spec{"Headline metrics against " + cv.key +
                                         " (each case; the finest "
                                         "level is the headline)",
-                                    cv.key, ""};
+                                    axis_label(cv.key), ""};
                 spec.log_x = true;
                 spec.height = std::max(700, 260 * static_cast<int>(panels.size()));
                 plot::panels_png((dir / "convergence.png").string(), panels, spec);
@@ -2777,13 +2789,13 @@ int run_sweep(const SweepOptions& opt, Registry& registry) {
                            {std::string("Sliding volume per displacement threshold (as the "
                                         "paper's Fig. 9; 1 m of slope length)") +
                                 (s.convergence ? "; bars: dx error" : ""),
-                            s.x_axis, "sliding volume (m³)"});
+                            axis_label(s.x_axis), "sliding volume (m³)"});
             plot::line_png(
                 (dir / fi).string(), infl,
                 {std::string("Influence range: maximum horizontal displacement (as the paper's "
                              "Fig. 10)") +
                      (s.convergence ? "; bars: dx error" : ""),
-                 s.x_axis, "influence range (m)"});
+                 axis_label(s.x_axis), "influence range (m)"});
             pictures = {fv, fi};
         } catch (const std::exception& e) {
             std::cerr << "seisph sweep: warning: plots not written: " << e.what() << "\n";
