@@ -46,6 +46,8 @@ set(SEISPH_APP_SOURCES
   src/suite_stats.cpp
   src/sweep.cpp
   src/verify.cpp)
+# Only the figures (plot.cpp) see Cairo's headers: the public headers do not.
+set_source_files_properties(src/plot.cpp PROPERTIES INCLUDE_DIRECTORIES "${CAIRO_INCLUDE_DIRS}")
 # One core library per spatial dimension (issue 16 section 2): the same sources with
 # SEISPH_DIM=2 (libseisph-core.so) and SEISPH_DIM=3 (libseisph-core-3d.so, with
 # SEISPH_BUILD_3D), side by side in lib/. A process loads one of them (the seisph executable
@@ -69,7 +71,7 @@ function(seisph_add_app target core output)
   add_library(${target} SHARED ${SEISPH_APP_SOURCES})
   target_link_libraries(${target}
     PUBLIC ${core}
-    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem PNG::PNG ZLIB::ZLIB
+    PRIVATE tomlplusplus::tomlplusplus Boost::filesystem ${CAIRO_LINK_LIBRARIES} ZLIB::ZLIB
     nlohmann_json::nlohmann_json Eigen3::Eigen)
   target_link_options(${target} PRIVATE -Wl,--no-undefined)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output}
