@@ -42,6 +42,7 @@ set(SEISPH_APP_SOURCES
   src/post/monitor_motion.cpp
   src/post/slip_surface.cpp
   src/post/toe_runout.cpp
+  src/roofline.cpp
   src/schema.cpp
   src/suite_stats.cpp
   src/sweep.cpp

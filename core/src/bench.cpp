@@ -25,6 +25,7 @@
 #include "seisph/particles.hpp"
 #include "seisph/plot.hpp"
 #include "seisph/registry.hpp"
+#include "seisph/roofline.hpp"
 #include "seisph/sweep.hpp"
 #include "seisph/verify.hpp"
 
@@ -102,7 +103,14 @@ const std::vector<std::string>& csv_columns() {
                                       "reference",
                                       "error",
                                       "tolerance",
-                                      "within_tolerance"};
+                                      "within_tolerance",
+                                      "pairs_per_particle",
+                                      "flops_per_particle_step",
+                                      "bytes_per_particle_step",
+                                      "gflop_s",
+                                      "fraction_of_peak_flops",
+                                      "gbyte_s",
+                                      "fraction_of_bandwidth"};
         for (const char* n : PhaseTimers::names) c.push_back(std::string(n) + "_s");
         return c;
     }();
@@ -171,6 +179,10 @@ struct ThroughputResult {
     std::size_t bpp = 0, rebuilds = 0;
     bool art_stress = false;
     double plastic_fraction = NAN;  ///< share of the soil with eps_p > 0 at the end (DP only)
+    /// neighbour-list entries per dynamic particle, and the share inside the kernel's support
+    /// (at the end of the timing): what the roofline's operation count needs
+    double pairs_per_particle = 0, in_support_fraction = 1;
+    bool gradient_correction = true;
     PhaseTimers timers;
 };
 
@@ -236,6 +248,28 @@ ThroughputResult time_engine(const Case& c, int threads, const BenchWindow& w,
     r.rebuilds = e.stats().neighbour_rebuilds - before.neighbour_rebuilds;
     for (int k = 0; k < PhaseTimers::count; ++k)
         r.timers.seconds[k] = e.stats().timers.seconds[k] - before.timers.seconds[k];
+    {
+        const ParticleStore& ps = e.particles();
+        const NeighbourList& nl = e.neighbours().list();
+        const double* x[kDim];
+        for (int d = 0; d < kDim; ++d) x[d] = ps.data(ps.require(field::pos), d);
+        const double sup = 2.0 * e.smoothing_length(), sup2 = sup * sup;
+        std::size_t dyn = 0, entries = 0, inside = 0;
+        for (std::size_t i = 0; i + 1 < nl.offset.size() && i < ps.owned(); ++i) {
+            if (!is_dynamic(ps.kind[i])) continue;
+            ++dyn;
+            for (const std::uint32_t j : nl.of(i)) {
+                ++entries;
+                double r2 = 0;
+                for (int d = 0; d < kDim; ++d) r2 += (x[d][i] - x[d][j]) * (x[d][i] - x[d][j]);
+                inside += r2 < sup2;
+            }
+        }
+        r.pairs_per_particle = dyn ? static_cast<double>(entries) / static_cast<double>(dyn) : 0;
+        r.in_support_fraction =
+            entries ? static_cast<double>(inside) / static_cast<double>(entries) : 1;
+        r.gradient_correction = c.gradient_correction;
+    }
     if (after) after(e);
     return r;
 }
@@ -607,6 +641,7 @@ const std::vector<std::string>& bench_parts() {
                                       "throughput:drucker_prager", "throughput:collapse",
                                       "accuracy"};
         for (const auto& c : accuracy_cases()) p.push_back("accuracy:" + c.key);
+        p.push_back("roofline");
         p.push_back("tang");
         p.push_back("slope_convergence");
         return p;
@@ -645,9 +680,9 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
     bool run_model[2] = {false, false};  // linear_elastic, drucker_prager
     bool run_collapse = false;
     std::vector<bool> run_acc(accuracy_cases().size(), false);
-    bool run_tang = opt.tang, run_slope = false;
+    bool run_tang = opt.tang, run_slope = false, run_roofline = false;
     if (opt.only.empty()) {
-        run_model[0] = run_model[1] = run_collapse = true;
+        run_model[0] = run_model[1] = run_collapse = run_roofline = true;
         run_acc.assign(run_acc.size(), true);
     }
     for (const auto& p : opt.only) {
@@ -665,7 +700,10 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
             if (p == "accuracy:" + accuracy_cases()[k].key) run_acc[k] = true;
         if (p == "tang") run_tang = true;
         if (p == "slope_convergence") run_slope = true;
+        // the roofline reads the throughput slices: without them it times the 1e5 columns
+        if (p == "roofline") run_roofline = true;
     }
+    if (run_roofline && !run_model[0] && !run_model[1]) run_model[0] = run_model[1] = true;
     std::vector<int> threads = opt.threads;
     for (int t : threads)
         if (t < 1)
@@ -776,8 +814,14 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
 
     // ---- throughput and scaling
     const char* model_names[2] = {"linear_elastic", "drucker_prager"};
+    // --only roofline without the throughput part: the roofline times the 1e5 columns alone
+    const bool roofline_alone =
+        run_roofline && !opt.only.empty() &&
+        std::none_of(opt.only.begin(), opt.only.end(),
+                     [](const std::string& p) { return p.rfind("throughput", 0) == 0; });
     const std::vector<double> sizes =
         !opt.sizes.empty() ? opt.sizes
+        : roofline_alone   ? std::vector<double>{1e5}
         : opt.quick        ? std::vector<double>{1e4, 1e5}
                            : std::vector<double>{1e4, 1e5, 1e6};
     std::vector<ThroughputResult> tput;
@@ -926,6 +970,107 @@ int run_bench(const BenchOptions& opt, Registry& registry) {
                 std::fflush(stdout);
             }
         doc["throughput_collapse"] = rows;
+    }
+
+    // ---- the roofline (issue 22 section 1): this machine's ceilings, and what fraction of them
+    // each throughput slice reaches, from the hand count of its operations and bytes
+    if (run_roofline) {
+        const int tmax = threads.back();
+        std::printf("bench: roofline: measuring the floating-point peak and the triad bandwidth\n");
+        std::fflush(stdout);
+        omp_set_num_threads(1);
+        const double peak = roofline::peak_flops();
+        const double peak_scalar = roofline::peak_flops_scalar();
+        // three arrays of 2^24 doubles (384 MiB in all): far beyond any cache
+        const std::size_t n = std::size_t{1} << 24;
+        const double bw1 = roofline::triad_bandwidth(n, 1);
+        const double bwt = tmax > 1 ? roofline::triad_bandwidth(n, tmax) : bw1;
+        Json rl = Json::object();
+        rl["peak_flop_s_per_core"] = peak;
+        rl["peak_flop_s_per_core_scalar"] = peak_scalar;
+        rl["triad_byte_s_1_thread"] = bw1;
+        rl["triad_byte_s_threads"] = bwt;
+        rl["triad_threads"] = tmax;
+        rl["ridge_flop_per_byte"] = peak / bw1;
+        std::printf("bench: roofline: peak %.2f GFLOP/s per core (multiply-add chains at this "
+                    "build's vector width; %.2f scalar); triad %.2f GB/s on 1 thread, %.2f GB/s "
+                    "on %d; ridge at %.2f FLOP/B\n",
+                    peak / 1e9, peak_scalar / 1e9, bw1 / 1e9, bwt / 1e9, tmax, peak / bw1);
+        Json rows = Json::Array{};
+        for (const ThroughputResult& r : tput) {
+            roofline::StepConfig sc;
+            sc.dimension = kDim;
+            sc.artificial_stress = r.art_stress;
+            sc.plastic = r.model == "drucker_prager";
+            sc.gradient_correction = r.gradient_correction;
+            sc.pairs_per_particle = r.pairs_per_particle;
+            sc.in_support_fraction = r.in_support_fraction;
+            const double fps = roofline::flops_per_particle_step(sc);
+            const double bps = roofline::bytes_per_particle_step(sc);
+            const double flop_s = fps * r.pss, byte_s = bps * r.pss;
+            const double bw = r.threads > 1 ? bwt : bw1;
+            const double ff = flop_s / (peak * r.threads), fb = byte_s / bw;
+            const double ffs = flop_s / (peak_scalar * r.threads);
+            std::map<std::string, std::string> row;
+            row["section"] = "roofline";
+            row["case"] = "geostatic_column";
+            row["model"] = r.model;
+            row["particles"] = fmt("%.0f", r.particles);
+            row["threads"] = std::to_string(r.threads);
+            row["particle_steps_per_s"] = num(r.pss);
+            row["artificial_stress"] = r.art_stress ? "true" : "false";
+            row["pairs_per_particle"] = fmt("%.2f", r.pairs_per_particle);
+            row["flops_per_particle_step"] = fmt("%.0f", fps);
+            row["bytes_per_particle_step"] = fmt("%.0f", bps);
+            row["gflop_s"] = fmt("%.3f", flop_s / 1e9);
+            row["fraction_of_peak_flops"] = fmt("%.3f", ff);
+            row["gbyte_s"] = fmt("%.3f", byte_s / 1e9);
+            row["fraction_of_bandwidth"] = fmt("%.3f", fb);
+            csv.rows.push_back(row);
+            Json j = Json::object();
+            j["model"] = r.model;
+            j["particles"] = r.particles;
+            j["threads"] = r.threads;
+            j["particle_steps_per_s"] = r.pss;
+            j["pairs_per_particle"] = r.pairs_per_particle;
+            j["in_support_fraction"] = r.in_support_fraction;
+            j["flops_per_particle_step"] = fps;
+            j["bytes_per_particle_step"] = bps;
+            j["arithmetic_intensity_flop_per_byte"] = fps / bps;
+            j["flop_s"] = flop_s;
+            j["fraction_of_peak_flops"] = ff;
+            j["fraction_of_scalar_peak_flops"] = ffs;
+            j["byte_s"] = byte_s;
+            j["fraction_of_bandwidth"] = fb;
+            rows.push_back(j);
+            std::printf("bench: roofline %-14s %8.0f particles, %d thread(s): %.0f FLOP and %.0f B "
+                        "per particle-step (%.1f pairs), %.2f GFLOP/s = %.0f %% of peak (%.0f %% of "
+                        "the scalar peak), %.2f GB/s = %.0f %% of the triad\n",
+                        r.model.c_str(), r.particles, r.threads, fps, bps, r.pairs_per_particle,
+                        flop_s / 1e9, 100 * ff, 100 * ffs, byte_s / 1e9, 100 * fb);
+        }
+        rl["slices"] = rows;
+        Json counts = Json::Array{};
+        for (const bool plastic : {false, true}) {
+            roofline::StepConfig sc;
+            sc.dimension = kDim, sc.plastic = plastic, sc.artificial_stress = plastic;
+            Json c = Json::object();
+            c["config"] = plastic ? "drucker_prager + artificial stress" : "linear_elastic";
+            Json ts = Json::Array{};
+            for (const auto& t : roofline::terms(sc)) {
+                Json tj = Json::object();
+                tj["term"] = t.name;
+                tj["pass"] = t.where;
+                tj["flops"] = t.flops;
+                tj["per"] = t.per_pair ? "pair" : "particle";
+                ts.push_back(tj);
+            }
+            c["terms"] = ts;
+            counts.push_back(c);
+        }
+        rl["hand_count"] = counts;
+        doc["roofline"] = rl;
+        std::fflush(stdout);
     }
 
     // ---- accuracy against cost

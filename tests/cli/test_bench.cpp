@@ -121,6 +121,44 @@ TEST_CASE(
     CHECK(r.output.find("observed order") != std::string::npos);
 }
 
+TEST_CASE("bench: the roofline part measures the ceilings and places each slice under them") {
+    const fs::path out = test::temp_dir("bench-roofline");
+    const Result r = bench_cli("--only roofline --sizes 1000 --threads 1 --repeats 1 --window 0.2 "
+                               "--window-steps 20 --out " +
+                               out.string());
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    const Table t = read_csv(out / "bench.csv");
+    const std::size_t sec = column(t, "section"), model = column(t, "model"),
+                      pairs = column(t, "pairs_per_particle"),
+                      fps = column(t, "flops_per_particle_step"),
+                      bps = column(t, "bytes_per_particle_step"), gf = column(t, "gflop_s"),
+                      ff = column(t, "fraction_of_peak_flops");
+    int rows = 0;
+    double f_el = 0, f_dp = 0;
+    for (std::size_t k = 1; k < t.size(); ++k) {
+        if (t[k][sec] != "roofline") continue;
+        ++rows;
+        // a 2D lattice at h = 1.2 dx lists the 20 points within 2.52 dx; a particle next to a
+        // wall lists the wall's layers instead of the missing soil
+        CHECK(std::stod(t[k][pairs]) > 15);
+        CHECK(std::stod(t[k][pairs]) < 25);
+        CHECK(std::stod(t[k][bps]) > 0);
+        CHECK(std::stod(t[k][gf]) > 0);
+        CHECK(std::stod(t[k][ff]) > 0);
+        (t[k][model] == "drucker_prager" ? f_dp : f_el) = std::stod(t[k][fps]);
+    }
+    CHECK(rows == 2);  // linear elastic and Drucker-Prager, 1 thread
+    // Drucker-Prager with the artificial stress does more per particle-step than elasticity
+    CHECK(f_dp > f_el);
+    CHECK(f_el > 0);
+    const Json doc = parse_json_text(test::read_file(out / "bench.json"), "bench.json");
+    CHECK(doc.number_at("roofline.peak_flop_s_per_core") > 1e8);
+    CHECK(doc.number_at("roofline.peak_flop_s_per_core_scalar") > 1e8);
+    CHECK(doc.number_at("roofline.triad_byte_s_1_thread") > 1e8);
+    REQUIRE(doc.at("roofline.hand_count"));
+}
+
 TEST_CASE(
     "bench: a tiny Drucker-Prager throughput slice runs with artificial stress and per-phase "
     "timers") {
