@@ -8,6 +8,7 @@ set(SEISPH_CORE_SOURCES
   src/decomposition.cpp
   src/engine.cpp
   src/engine_plan.cpp
+  src/engine_ranks.cpp
   src/engine_setup.cpp
   src/engine_state.cpp
   src/geometry.cpp
@@ -57,8 +58,15 @@ endfunction()
 # The command line of one dimension (every cli/*.cpp, cli/entry.cpp's seisph_cli_main) as a
 # library against that dimension's core; the seisph executable loads one of them.
 file(GLOB SEISPH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+# With MPI (SEISPH_MPI) each CLI library carries the MPI layer itself (mpi_comm.cpp against its
+# own core: libseisph-mpi is built against the 2D core only) for `mpirun -np N seisph run`.
 function(seisph_add_cli target core output)
-  add_library(${target} SHARED ${SEISPH_CLI_SOURCES})
+  if(SEISPH_WITH_MPI)
+    add_library(${target} SHARED ${SEISPH_CLI_SOURCES} cli/mpi/rank_comm.cpp src/mpi_comm.cpp)
+    target_link_libraries(${target} PRIVATE MPI::MPI_CXX)
+  else()
+    add_library(${target} SHARED ${SEISPH_CLI_SOURCES} cli/mpi/no_mpi.cpp)
+  endif()
   target_link_libraries(${target} PRIVATE ${core} Boost::program_options)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output}
     CXX_VISIBILITY_PRESET hidden BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")

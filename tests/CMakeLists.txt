@@ -104,6 +104,9 @@ if(SEISPH_WITH_MPI)
   target_compile_definitions(mpi_tests PRIVATE SEISPH_MPI_CHECK="$<TARGET_FILE:mpi_check>"
     SEISPH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(mpi_tests mpi_check)
+  if(SEISPH_BUILD_3D)
+    target_compile_definitions(mpi_tests PRIVATE SEISPH_TEST_3D=1)
+  endif()
 endif()
 
 # The out-of-tree plugin SDK (install, find_package(seisph), seisph_add_plugin, --plugin-path).

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "mpi_run.hpp"
 #include "seisph/bench.hpp"
 #include "seisph/case.hpp"
 #include "seisph/checkpoint.hpp"
@@ -269,9 +270,34 @@ int cmd_run(const std::vector<std::string>& args) {
     const Case cs = embedded ? parse_case(ck->resolved_toml, (dir / "checkpoint.bin").string(),
                                           parse_overrides(c.sets), registry)
                              : load_case(c.case_file, parse_overrides(c.sets), registry);
+    // Under mpirun: MPI from here on (after the case, which may have sent this run to the 3D
+    // command line in a restarted process), every rank building the same engine and keeping
+    // its part of it (Engine::distribute); rank 0 writes the files.
+    std::unique_ptr<MpiSession> mpi;
+    if (const int world = mpirun_world_size(); world > 0) {
+        mpi = start_mpi();
+        if (!mpi && world > 1)
+            throw InputError("run: started by mpirun as one of " + std::to_string(world) +
+                             " ranks, and this seisph was built without MPI (configure with "
+                             "-DSEISPH_MPI=ON; Debian: libopenmpi-dev openmpi-bin)");
+    }
+    const bool root = !mpi || mpi->comm().rank() == 0;
+    if (mpi) {
+        if (!resume.empty())
+            throw InputError("--resume " + resume +
+                             ": resuming is not supported across MPI ranks yet; resume the run "
+                             "without mpirun");
+        if (cs.output.checkpoint_interval > 0 || cs.output.checkpoint_wall_s > 0)
+            throw InputError(
+                "output.checkpoint_interval / output.checkpoint_wall_s: checkpoints are not "
+                "supported across MPI ranks yet; set both to 0 (the default) under mpirun");
+        if (!root) quiet = true;
+    }
     // after the case, which may send the run to the other dimension's core (and its plugins)
-    for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
-    for (const auto& w : cs.warnings) std::cerr << "seisph: warning: " << w << "\n";
+    if (root) {
+        for (const auto& w : registry.warnings()) std::cerr << "seisph: warning: " << w << "\n";
+        for (const auto& w : cs.warnings) std::cerr << "seisph: warning: " << w << "\n";
+    }
     if (verify && cs.verification.kind == "none")
         throw InputError("--verify: case " + cs.name +
                          " has no [verification] (verification.kind = \"none\"); valid with "
@@ -293,7 +319,9 @@ int cmd_run(const std::vector<std::string>& args) {
     const std::string estimate = format_bytes(estimate_memory(cs).bytes);
     set_oom_context("building case " + cs.name + " (estimated at " + estimate + ")");
     Engine engine(cs, registry);  // all validation happens before anything is written
-    for (const auto& w : engine.warnings()) std::cerr << "seisph: warning: " << w << "\n";
+    if (root)
+        for (const auto& w : engine.warnings()) std::cerr << "seisph: warning: " << w << "\n";
+    const std::size_t total_particles = engine.particles().size();
     const std::string length = run_length(engine, allow_long);
     if (ck) {
         // A run that already finished is not rerun from a stale checkpoint (it would rewrite
@@ -348,15 +376,17 @@ int cmd_run(const std::vector<std::string>& args) {
     }
     // One run at a time in a directory, held until this process ends (a crash included);
     // a resume took it above.
-    if (!ck) lock_run_dir(dir_option, dir.string());
-    try {
-        write_file_atomic(dir / ".seisph-write-test", "");
-        fs::remove(dir / ".seisph-write-test");
-    } catch (const std::exception& e) {
-        throw cannot_write(e);
-    }
-    install_stop_handlers();  // from here on a signal ends the run with a checkpoint
-    if (!ck) {
+    if (!ck && root) lock_run_dir(dir_option, dir.string());
+    if (root) try {
+            write_file_atomic(dir / ".seisph-write-test", "");
+            fs::remove(dir / ".seisph-write-test");
+        } catch (const std::exception& e) {
+            throw cannot_write(e);
+        }
+    // from here on a signal ends the run with a checkpoint (one process; under mpirun a signal
+    // ends every rank at once)
+    if (!mpi) install_stop_handlers();
+    if (!ck && root) {
         // A checkpoint of an earlier run there must not be resumed into this one, nor its other
         // outputs mistaken for this run's (an older, longer run's extra snapshots).
         // Only where a run was (its summary.json or resolved.toml): a user's own report.md in
@@ -368,7 +398,9 @@ int cmd_run(const std::vector<std::string>& args) {
     }
     if (!quiet) {
         std::cerr << "seisph: " << cs.name << ": " << engine.particles().size() << " particles, "
-                  << omp_get_max_threads() << " threads, " << engine.end_time()
+                  << omp_get_max_threads() << " threads"
+                  << (mpi ? " x " + std::to_string(mpi->comm().size()) + " MPI ranks" : "")
+                  << ", " << engine.end_time()
                   << " s simulated -> " << dir.string();
         if (ck)
             std::cerr << " (resumed at t = " << engine.time() << " s, step " << engine.stats().steps
@@ -378,12 +410,28 @@ int cmd_run(const std::vector<std::string>& args) {
     // A write that fails (a full disk, a file-size limit) ends the run with exit 1 naming the
     // file; its temporary is removed, and a minimal summary.json says "failed" and why, where
     // there is still room for it.
+    if (mpi) engine.distribute(mpi->comm());
     try {
+        // Under mpirun rank 0 writes and the others observe nothing (Engine::run shows rank 0
+        // every particle); no checkpoints there (refused above).
         RunWriter writer(dir, isatty(STDERR_FILENO) != 0, quiet);
-        CheckpointingWriter observer(writer, dir / "checkpoint.bin", cs,
-                                     ck ? &ck->writer : nullptr);
+        CheckpointingWriter checkpointing(writer, dir / "checkpoint.bin", cs,
+                                          ck ? &ck->writer : nullptr);
+        RunObserver nobody;
+        CheckpointingWriter& observer = checkpointing;
+        RunObserver& watcher = !mpi ? static_cast<RunObserver&>(checkpointing)
+                               : root ? static_cast<RunObserver&>(writer)
+                                      : nobody;
+        // writer.finish across the ranks: every particle on rank 0
+        const auto finish = [&](const std::string& status, const std::string& why,
+                                double failure_time) {
+            Json j;
+            engine.with_global_view(
+                [&] { j = writer.finish(engine, status, why, failure_time); });
+            return j;
+        };
         RunControl control;
-        control.stop = &g_signal;
+        control.stop = mpi ? nullptr : &g_signal;
         control.stop_after_steps = stop_after;
         if (crash_after > 0)
             control.after_step = [crash_after](const Engine& e) {
@@ -398,12 +446,13 @@ int cmd_run(const std::vector<std::string>& args) {
                         estimate + ")");
         RunEnd end;
         try {
-            end = engine.run(observer, control);
+            end = engine.run(watcher, control);
         } catch (const DomainExitError& e) {
             // Soil that left [domain] at a plausible speed: the state is sound (every step passed
             // the health checks), only the model's ground ended. Write it as it is, under a status
             // of its own.
-            writer.finish(engine, "left_domain", e.what(), engine.time());
+            finish("left_domain", e.what(), engine.time());
+            if (!root) return kExitNumerical;
             std::cerr << "seisph: soil left the domain: " << e.what() << "\n"
                       << "seisph: the state at t = " << engine.time() << " s is in " << dir.string()
                       << " (summary.json status \"left_domain\"; exit " << kExitNumerical << ")\n";
@@ -416,7 +465,7 @@ int cmd_run(const std::vector<std::string>& args) {
             std::ostringstream why;
             why << e.what();
             double state_t = t_fail;
-            const auto* g = observer.restore_point();
+            const auto* g = mpi ? nullptr : observer.restore_point();
             if (!g)
                 why << "; no earlier state was kept in memory (too large: more than an eighth of "
                        "the "
@@ -429,7 +478,8 @@ int cmd_run(const std::vector<std::string>& args) {
                        "checks, t = "
                     << state_t << " s (step " << g->steps << ")";
             }
-            writer.finish(engine, "unstable", why.str(), t_fail);
+            finish("unstable", why.str(), t_fail);
+            if (!root) return kExitNumerical;
             std::cerr << "seisph: numerical failure: " << e.what() << "\n"
                       << "seisph: the last good state (t = " << state_t << " s) is in "
                       << dir.string() << " (summary.json status \"unstable\")\n";
@@ -444,16 +494,17 @@ int cmd_run(const std::vector<std::string>& args) {
                 << " at t = " << engine.time() << " s, step " << engine.stats().steps << "; "
                 << (observer.written() > 0 ? "resume with: seisph run --resume " + dir.string()
                                            : std::string("the checkpoint could not be written"));
-            writer.finish(engine, "interrupted", why.str());
+            finish("interrupted", why.str(), NAN);
+            if (!root) return sig == SIGTERM ? 128 + SIGTERM : 128 + SIGINT;
             std::cerr << "seisph: interrupted: " << why.str() << "\n";
             return sig == SIGTERM ? 128 + SIGTERM : 128 + SIGINT;
         }
-        const Json summary = writer.finish(engine, "ok", "");
+        const Json summary = finish("ok", "", NAN);
+        if (!root) return kExitOk;
         const RunStats& st = engine.stats();
         std::cout << "seisph: " << cs.name << " done: " << st.steps << " steps, " << st.sim_time
                   << " s simulated in " << st.wall_s << " s wall, "
-                  << (st.wall_s > 0 ? engine.particles().size() * double(st.steps) / st.wall_s / 1e6
-                                    : 0.0)
+                  << (st.wall_s > 0 ? total_particles * double(st.steps) / st.wall_s / 1e6 : 0.0)
                   << " M particle-steps/s on " << omp_get_max_threads() << " threads\n";
         for (const auto& r : engine.stage_reports())
             if (r.stopped_at_rest)
@@ -475,7 +526,11 @@ int cmd_run(const std::vector<std::string>& args) {
     } catch (const NumericalError&) {
         throw;
     } catch (const std::exception& e) {
-        return run_failed(dir, cs.name, engine, e.what());
+        // A write that failed on rank 0 alone: the other ranks wait in the next exchange, so
+        // the whole run ends with it.
+        const int rc = root ? run_failed(dir, cs.name, engine, e.what()) : kExitOther;
+        if (mpi) mpi->abort(rc);
+        return rc;
     }
 }
 

@@ -44,12 +44,21 @@ const GroundMotion* Engine::stage_motion(int s) const {
 
 void Engine::rebuild_neighbours() {
     ScopedTimer timer{stats_.timers.seconds[PhaseTimers::neighbours]};
-    try {
-        search_->rebuild(ps_);
-    } catch (const std::runtime_error& e) {
-        throw NumericalError(std::string("neighbour search failed: ") + e.what());
+    if (dist_) {
+        rebuild_distributed(true, true);
+    } else {
+        try {
+            search_->rebuild(ps_);
+        } catch (const std::runtime_error& e) {
+            throw NumericalError(std::string("neighbour search failed: ") + e.what());
+        }
     }
-    const std::size_t n = ps_.size();
+    index_owned();
+}
+
+// The index lists of the owned particles: the monitors', each material's and each boundary's.
+void Engine::index_owned() {
+    const std::size_t n = ps_.owned();
     // Where the monitor particles went (a handful of ids; no id -> index table for all N).
     monitor_index_.assign(monitor_ids_.size(), 0);
     if (!monitor_ids_.empty()) {
@@ -96,7 +105,9 @@ std::string Engine::group_name(std::size_t i) const {
 }
 
 std::size_t Engine::count(Kind k) const {
-    return static_cast<std::size_t>(std::count(ps_.kind.begin(), ps_.kind.end(), k));
+    const auto c = static_cast<std::size_t>(
+        std::count(ps_.kind.begin(), ps_.kind.begin() + ps_.owned(), k));
+    return dist_ && dist_->active() ? dist_->comm->sum(std::uint64_t{c}) : c;
 }
 
 // Everything held per particle or per pair: fields, lists, and the step's scratch buffers
@@ -230,6 +241,7 @@ std::pair<double, double> Engine::shear_column(int s) const {
 }
 
 double Engine::kinetic_energy() const {
+    if (dist_ && dist_->active()) return global_kinetic_energy();
     // Fixed chunks summed in order: the same value whatever the thread count.
     const std::size_t n = ps_.owned(), chunk = 4096, nc = (n + chunk - 1) / chunk;
     std::vector<double> part(nc, 0.0);
@@ -637,7 +649,7 @@ void Engine::forces() {
         for (int d = 0; d < kDim; ++d) a[d][i] = ai[d] + g[d], check += ai[d];
         bad |= std::isfinite(check) ? 0 : 1;
     }
-    if (bad) report_nonfinite("acceleration", f_acc_);
+    fail_together(bad != 0, [&] { report_nonfinite("acceleration", f_acc_); });
 }
 
 // Pass 2 (rates): velocity gradient and paper eq. 4 from the velocity at t_{n+1} (after the
@@ -722,7 +734,7 @@ void Engine::rates() {
             for (int d = 0; d < kDim; ++d) xs[d][i] = eps_x * xc[d];
         bad |= std::isfinite(check) ? 0 : 1;
     }
-    if (bad) report_nonfinite("velocity gradient", f_velgrad_);
+    fail_together(bad != 0, [&] { report_nonfinite("velocity gradient", f_velgrad_); });
 }
 
 void Engine::dispatch_correction() {
@@ -1149,6 +1161,7 @@ void Engine::kick() {
     }
     vmax_ = std::sqrt(vmax2);
     amax_ = std::sqrt(amax2);
+    if (dist_) vmax_ = dist_->comm->max(vmax_), amax_ = dist_->comm->max(amax_);
 }
 
 // The kick with Rayleigh's mass part (see kick()).
@@ -1178,6 +1191,7 @@ void Engine::kick_rayleigh() {
     }
     vmax_ = std::sqrt(vmax2);
     amax_ = std::sqrt(amax2);
+    if (dist_) vmax_ = dist_->comm->max(vmax_), amax_ = dist_->comm->max(amax_);
 }
 
 // Drift: x_{n+1} = x_n + dt v_{n+1}, rho_{n+1} = rho_n + dt drho; a particle leaving the
@@ -1206,7 +1220,7 @@ void Engine::drift() {
         }
         rho[i] += dt * drho[i];
     }
-    if (outside || vmax_ > 10.0 * c_max_) {
+    fail_together(outside || vmax_ > 10.0 * c_max_, [&] {
         for (std::size_t i = 0; i < n; ++i) {
             if (!is_dynamic(kind[i])) continue;
             double v2 = 0;
@@ -1223,7 +1237,7 @@ void Engine::drift() {
                 throw NumericalError(os.str());
             }
         }
-    }
+    });
 }
 
 // Soil leaving [domain] at no more than a quarter of the P-wave speed (kLeavingSpeed) is not a
@@ -1302,7 +1316,7 @@ void Engine::check_state() {
         for (int k = 0; k < kStressComponents; ++k) sum += s[k][i];
         bad |= std::isfinite(sum) ? 0 : 1;
     }
-    if (bad)
+    fail_together(bad != 0, [&] {
         for (std::size_t i = 0; i < n; ++i) {
             double sum = 0;
             for (int k = 0; k < kStressComponents; ++k) sum += s[k][i];
@@ -1314,6 +1328,7 @@ void Engine::check_state() {
                 throw NumericalError(os.str());
             }
         }
+    });
 }
 
 void Engine::boundary_phase(unsigned phase) {
@@ -1409,9 +1424,11 @@ std::vector<StepPhase> Engine::step_phases(int s) const {
 }
 
 void Engine::run_phase(StepPhase p, double until) {
+    if (dist_) sync_before(p);
     switch (p) {
         case StepPhase::neighbour_search:
-            if (search_->needs_rebuild(ps_)) rebuild_neighbours();
+            if (dist_ ? needs_rebuild_distributed() : search_->needs_rebuild(ps_))
+                rebuild_neighbours();
             break;
         case StepPhase::time_step:
             compute_dt(until);
@@ -1460,10 +1477,12 @@ void Engine::run_phase(StepPhase p, double until) {
             boundary_phase(kPhasePostIntegration);
             break;
     }
+    if (dist_) sync_after(p);
 }
 
 // One step: the phases of the current stage (phases_for), in order.
 void Engine::step(double until) {
+    if (dist_) dist_->state_synced = dist_->vel_synced = false;
     for (const StepPhase p : phases_) run_phase(p, until);
     t_ += dt_;
     ++stats_.steps;
@@ -1495,7 +1514,10 @@ RunEnd Engine::run(RunObserver& obs, const RunControl& ctl) {
     stats_.dynamic_particles = count(Kind::soil);
     auto timed = [&](auto&& f) {
         ScopedTimer timer{stats_.timers.seconds[PhaseTimers::output]};
-        f();
+        if (dist_)
+            with_global_view(f);  // across ranks: the observers run on rank 0, on every particle
+        else
+            f();
     };
     const OutputCase& out = case_.output;
     timed([&] { obs.on_start(*this); });
@@ -1548,7 +1570,7 @@ RunEnd Engine::run(RunObserver& obs, const RunControl& ctl) {
             }
             if (sc.stop_at_rest > 0) check_rest(sc.stop_at_rest, rest_window);
             stage_reports_.back().t_end = t_;
-            if (stats_.steps % 64 == 0) obs.on_progress(*this, t_ / total);
+            if (stats_.steps % 64 == 0 && rank() == 0) obs.on_progress(*this, t_ / total);
             const bool due_sim =
                 out.checkpoint_interval > 0 && t_ >= next_checkpoint_ * (1 - 1e-12);
             const bool due_wall =
@@ -1578,7 +1600,7 @@ RunEnd Engine::run(RunObserver& obs, const RunControl& ctl) {
         timed([&] { obs.on_stage_end(*this, s); });
         stage_start_ = stage_done_ ? t_ : stage_end;
     }
-    obs.on_progress(*this, 1.0);
+    if (rank() == 0) obs.on_progress(*this, 1.0);
     return RunEnd::finished;
 }
 

@@ -181,6 +181,12 @@ void NeighbourSearch::rebuild(ParticleStore& ps, bool reorder) {
     ++rebuilds_;
 }
 
+void NeighbourSearch::adopt(NeighbourList&& list, std::vector<double>&& positions, bool count) {
+    list_ = std::move(list);
+    pos_at_build_ = std::move(positions);
+    if (count) ++rebuilds_;
+}
+
 std::size_t NeighbourSearch::bytes() const {
     return list_.bytes() +
            (order_.capacity() + cell_of_.capacity() + cell_start_.capacity()) *

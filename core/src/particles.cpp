@@ -114,6 +114,18 @@ void ParticleStore::permute(std::span<const std::uint32_t> order) {
     scratch_.shrink_to_fit();
 }
 
+void ParticleStore::resize(std::size_t n) {
+    kind.resize(n, Kind::soil), material.resize(n, 0), group.resize(n, 0), id.resize(n, 0);
+    for (auto& f : fields_)
+        for (auto& c : f.data) c.resize(n, f.initial);
+    n_owned_ = std::min(n_owned_, n);
+}
+
+void ParticleStore::set_owned(std::size_t n) {
+    if (n > size()) throw std::logic_error("ParticleStore::set_owned: more owned than particles");
+    n_owned_ = n;
+}
+
 void ParticleStore::shrink_to_fit() {
     kind.shrink_to_fit(), material.shrink_to_fit(), group.shrink_to_fit(), id.shrink_to_fit();
     scratch_.clear(), scratch_.shrink_to_fit();

@@ -1,12 +1,17 @@
 // The MPI layer under a real mpirun (issue 21 section 1): tests/mpi/mpi_check.cpp on 1, 2 and
-// 4 ranks (--oversubscribe: more ranks than cores), and on 2 ranks of 2 OpenMP threads each.
+// 4 ranks (--oversubscribe: more ranks than cores), and on 2 ranks of 2 OpenMP threads each;
+// then `mpirun -np N seisph run CASE.toml` against the same case run by one process (no
+// mpirun): particles/final.csv and monitors.csv must be the same bytes, and the run must have
+// rebuilt its neighbour lists (migrated particles between ranks) on the way.
 // As root Open MPI's mpirun refuses to start without OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM); they are
 // set for every user (ignored when not root). A machine where mpirun cannot start fails here,
 // saying why.
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 #include "../test_util.hpp"
 
@@ -32,7 +37,85 @@ void run_ranks(int ranks, int threads) {
           std::string::npos);
 }
 
+// `seisph run CASE --out DIR SETS` by one process (ranks 0) or under mpirun -np ranks.
+void run_case(const std::string& config, const std::string& sets, int ranks,
+              const std::filesystem::path& dir) {
+    const std::string mpiexec = SEISPH_MPIEXEC;
+    std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 "
+                      "timeout 300 ";
+    if (ranks > 0) cmd += mpiexec + " --oversubscribe -np " + std::to_string(ranks) + " ";
+    cmd += std::string(SEISPH_EXE) + " run " + (seisph::test::source_dir() / config).string() +
+           " --out " + dir.string() + " --force --quiet --threads 1 " + sets;
+    const auto r = seisph::test::shell(cmd);
+    INFO(cmd);
+    INFO(r.output);
+    if (r.code == 124) FAIL("the run did not finish within 300 s");
+    REQUIRE(r.code == 0);
+}
+
+std::size_t summary_number(const std::filesystem::path& dir, const std::string& key) {
+    const std::string s = seisph::test::read_file(dir / "summary.json");
+    const auto at = s.find("\"" + key + "\":");
+    REQUIRE(at != std::string::npos);
+    return std::stoul(s.substr(at + key.size() + 3));
+}
+
+// The case on one process, then on each rank count: the same files, byte for byte.
+void same_as_one_process(const std::string& name, const std::string& config,
+                         const std::string& sets, std::vector<int> ranks,
+                         std::size_t min_rebuilds) {
+    const auto base = seisph::test::temp_dir("mpirun-" + name);
+    run_case(config, sets, 0, base / "serial");
+    const std::size_t rebuilds = summary_number(base / "serial", "neighbour_rebuilds");
+    CHECK(rebuilds >= min_rebuilds);  // particles moved between ranks on the way
+    const std::string final_csv = seisph::test::read_file(base / "serial/particles/final.csv");
+    const std::string monitors = seisph::test::read_file(base / "serial/monitors.csv");
+    REQUIRE(final_csv.size() > 1000);
+    REQUIRE(monitors.size() > 100);
+    for (int n : ranks) {
+        const auto dir = base / ("ranks" + std::to_string(n));
+        run_case(config, sets, n, dir);
+        INFO(n << " ranks, " << dir);
+        CHECK(summary_number(dir, "steps") == summary_number(base / "serial", "steps"));
+        CHECK(summary_number(dir, "neighbour_rebuilds") == rebuilds);
+        CHECK(seisph::test::read_file(dir / "particles/final.csv") == final_csv);
+        CHECK(seisph::test::read_file(dir / "monitors.csv") == monitors);
+        // written once: rank 0's files only, one summary
+        CHECK(std::filesystem::exists(dir / "summary.json"));
+    }
+    std::filesystem::remove_all(base);
+}
+
 }  // namespace
+
+TEST_CASE("mpirun -np 1, 2, 4 seisph run: a 2D elastic wave equals one process bit for bit") {
+    // a strong pulse (2 m/s) so that particles move past the skin and migrate
+    same_as_one_process("elastic", "configs/verification/elastic_wave.toml",
+                        "--set stages[0].duration=0.01 --set initial.velocity_pulse.amplitude=2 "
+                        "--set output.monitor_interval=0.0005",
+                        {1, 2, 4}, 3);
+}
+
+TEST_CASE("mpirun -np 2, 4 seisph run: the shaken demo slope (fixity, free field, Drucker-Prager) "
+          "equals one process bit for bit") {
+    // geostatic 0.1 s, shaking 0.25 s with the record moved to start at 0.1 s, rest 0.05 s:
+    // about 430 steps, 12 neighbour rebuilds
+    same_as_one_process("slope", "configs/demo/slope_shaken.toml",
+                        "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
+                        "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
+                        {2, 4}, 5);
+}
+
+#ifdef SEISPH_TEST_3D
+TEST_CASE("mpirun -np 2, 4 seisph run: a 3D P wave with momentum_correction equals one process "
+          "bit for bit") {
+    same_as_one_process("p_wave_3d", "configs/verification/3d/p_wave.toml",
+                        "--set stages[0].duration=0.006 --set initial.velocity_pulse.amplitude=2 "
+                        "--set discretisation.momentum_correction=true "
+                        "--set output.monitor_interval=0.0005",
+                        {2, 4}, 2);
+}
+#endif
 
 TEST_CASE("mpirun -np 1: ghosts, migration and reductions equal the serial ones") {
     run_ranks(1, 1);

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <memory>
 #include <span>
@@ -21,6 +22,7 @@
 namespace seisph {
 
 class Registry;
+class RankComm;
 
 /// Wall-clock seconds per phase of the step.
 struct PhaseTimers {
@@ -146,6 +148,21 @@ class Engine {
     /// Kinetic energy of the soil (J; per metre in 2D).
     double kinetic_energy() const;
 
+    /// Spread the run over the ranks of `comm` (mpirun, issue 21): every rank builds the same
+    /// engine from the case, then keeps its part of the particles (recursive coordinate
+    /// bisection) with the ghosts its pair loops read after them. Call once, before run(); the
+    /// steps then give the single-process result bit for bit (README, "MPI domain
+    /// decomposition"). Observers run on rank 0 only, on a view holding every particle in the
+    /// single-process order (with_global_view).
+    void distribute(RankComm& comm);
+    bool distributed() const { return dist_ != nullptr; }
+    /// This rank (0 without distribute).
+    int rank() const;
+    /// Collective over the ranks: f runs on rank 0 with every particle in this engine's store,
+    /// in the order one process would hold them, and the store back as it was after it (the
+    /// writers' final outputs). One process: f() at once.
+    void with_global_view(const std::function<void()>& f);
+
     /// One step of the current stage (exposed for tests and benchmarks); the adaptive step
     /// is clipped so that time does not pass `until`.
     void step(double until = std::numeric_limits<double>::infinity());
@@ -205,6 +222,19 @@ class Engine {
     const std::vector<std::string>& boundary_plans() const { return boundary_plans_; }
 
   private:
+    struct Ranks;                  ///< the run's ranks and this rank's ghosts (engine_ranks.cpp)
+    std::unique_ptr<Ranks> dist_;  ///< null in one process
+    void rebuild_distributed(bool migrate, bool count);
+    bool needs_rebuild_distributed() const;
+    void index_owned();
+    void sync(std::initializer_list<FieldId> fields);
+    void sync_before(StepPhase p);
+    void sync_after(StepPhase p);
+    double global_kinetic_energy() const;
+    /// A health check across the ranks: when `bad` on any rank, the ranks that have it run
+    /// `fail` (which throws), and every rank throws the first rank's error.
+    template <class F>
+    void fail_together(bool bad, F&& fail) const;
     void generate_particles();
     void setup_stabilisation();
     void collect_pair_modifiers();

@@ -38,6 +38,11 @@ class NeighbourSearch {
     /// `id` says where each came from; the permutation itself is not kept (4 B per particle).
     void rebuild(ParticleStore& ps, bool reorder = true);
 
+    /// Lists built elsewhere (a rank's owned particles over owned + ghosts, Engine::distribute),
+    /// with the owned positions they were built at (kDim * owned, interleaved); `count` says
+    /// whether it counts as a rebuild.
+    void adopt(NeighbourList&& list, std::vector<double>&& positions, bool count);
+
     const NeighbourList& list() const { return list_; }
     std::size_t rebuilds() const { return rebuilds_; }
     double radius() const { return radius_; }

@@ -9,9 +9,8 @@
 // members because they are needed everywhere and are small.
 //
 // Ghost (halo) particles: the store holds owned particles in [0, n_owned) and ghosts in
-// [n_owned, size()). Today nothing creates ghosts; periodic sides and domain decomposition
-// will append them after each neighbour rebuild, and loops that update state run over the
-// owned range only.
+// [n_owned, size()). A run across MPI ranks (Engine::distribute) appends them after each
+// neighbour rebuild; loops that update state run over the owned range only.
 #pragma once
 
 #include <cstdint>
@@ -52,6 +51,10 @@ class ParticleStore {
 
     /// Reorder: new particle i is old particle order[i]. All fields move together.
     void permute(std::span<const std::uint32_t> order);
+    /// Domain decomposition: keep the first n particles (or append slots with every field's
+    /// initial value), and say how many of them are owned (the rest are ghosts).
+    void resize(std::size_t n);
+    void set_owned(std::size_t n);
 
     /// Release the capacity that appending particles one by one left beyond size().
     void shrink_to_fit();

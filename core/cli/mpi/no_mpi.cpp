@@ -1,0 +1,18 @@
+// A seisph built without MPI (SEISPH_MPI off, or no MPI found): no ranks.
+#include <cstdlib>
+
+#include "../mpi_run.hpp"
+
+namespace seisph::cli {
+
+int mpirun_world_size() {
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"})
+        if (const char* s = std::getenv(v)) return std::atoi(s);
+    return std::getenv("PMIX_RANK") ? 1 : 0;
+}
+
+std::unique_ptr<MpiSession> start_mpi() {
+    return nullptr;
+}
+
+}  // namespace seisph::cli
