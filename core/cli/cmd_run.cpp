@@ -259,7 +259,8 @@ int cmd_run(const std::vector<std::string>& args) {
                 " name different directories; a resumed run writes into its own directory");
         if (!fs::is_directory(dir))
             throw InputError("--resume " + resume + ": no such run directory");
-        lock_run_dir("--resume", dir.string());  // before its checkpoint is read
+        // before its checkpoint is read (under mpirun by rank 0, which writes there)
+        if (mpirun_world_rank() == 0) lock_run_dir("--resume", dir.string());
         ck = read_checkpoint(dir / "checkpoint.bin");
         if (c.case_file.empty()) {
             c.case_file = (dir / "resolved.toml").string();
@@ -283,14 +284,12 @@ int cmd_run(const std::vector<std::string>& args) {
     }
     const bool root = !mpi || mpi->comm().rank() == 0;
     if (mpi) {
-        if (!resume.empty())
-            throw InputError("--resume " + resume +
-                             ": resuming is not supported across MPI ranks yet; resume the run "
-                             "without mpirun");
-        if (cs.output.checkpoint_interval > 0 || cs.output.checkpoint_wall_s > 0)
+        if (cs.output.checkpoint_wall_s > 0)
             throw InputError(
-                "output.checkpoint_interval / output.checkpoint_wall_s: checkpoints are not "
-                "supported across MPI ranks yet; set both to 0 (the default) under mpirun");
+                "output.checkpoint_wall_s = " + std::to_string(cs.output.checkpoint_wall_s) +
+                ": a wall-clock checkpoint is not supported across MPI ranks yet (each rank's "
+                "clock would decide on its own); use output.checkpoint_interval (simulated "
+                "seconds) under mpirun");
         if (!root) quiet = true;
     }
     // after the case, which may send the run to the other dimension's core (and its plugins)
@@ -412,16 +411,15 @@ int cmd_run(const std::vector<std::string>& args) {
     // there is still room for it.
     if (mpi) engine.distribute(mpi->comm());
     try {
-        // Under mpirun rank 0 writes and the others observe nothing (Engine::run shows rank 0
-        // every particle); no checkpoints there (refused above).
+        // Under mpirun rank 0 writes, checkpoints included (one process's checkpoint.bin, from
+        // every particle: resumable on any number of ranks), and the others observe nothing
+        // (Engine::run shows rank 0 every particle).
         RunWriter writer(dir, isatty(STDERR_FILENO) != 0, quiet);
         CheckpointingWriter checkpointing(writer, dir / "checkpoint.bin", cs,
                                           ck ? &ck->writer : nullptr);
         RunObserver nobody;
         CheckpointingWriter& observer = checkpointing;
-        RunObserver& watcher = !mpi ? static_cast<RunObserver&>(checkpointing)
-                               : root ? static_cast<RunObserver&>(writer)
-                                      : nobody;
+        RunObserver& watcher = root ? static_cast<RunObserver&>(checkpointing) : nobody;
         // writer.finish across the ranks: every particle on rank 0
         const auto finish = [&](const std::string& status, const std::string& why,
                                 double failure_time) {

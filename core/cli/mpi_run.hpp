@@ -14,6 +14,8 @@ namespace seisph::cli {
 /// The world size mpirun (Open MPI, PMIx, MPICH's Hydra) announced to this process in its
 /// environment, 0 when it was not started by mpirun.
 int mpirun_world_size();
+/// This process's rank as mpirun announced it (0 without mpirun): before MPI is initialised.
+int mpirun_world_rank();
 
 /// MPI initialised (MPI_THREAD_FUNNELED) for the life of the object, MPI_COMM_WORLD as the
 /// engine's RankComm.

@@ -38,6 +38,7 @@ struct Engine::Ranks {
     /// neighbour lists, and with them every pair sum, come out in the single-process order.
     std::vector<std::uint64_t> key;
     bool viewing = false;       ///< inside with_global_view (rank 0): act as one process
+    std::vector<double> view_built;  ///< in the view: every particle's position at the rebuild
     bool state_synced = false;  ///< this step's ghost pos, vel, rho, stress are exchanged
     bool vel_synced = false;    ///< this step's kicked ghost velocities are exchanged
     bool active() const { return !viewing; }

@@ -48,8 +48,6 @@ void Engine::distribute(RankComm& comm) {
         throw InputError(
             "stabilisation.second_order_correction = true is not supported across MPI ranks "
             "yet (its moments are not exchanged); run the case without mpirun, or set it false");
-    if (resumed_)
-        throw InputError("--resume is not supported across MPI ranks yet; run it without mpirun");
     dist_ = std::make_unique<Ranks>();
     dist_->comm = &comm;
     const std::size_t n = ps_.size();
@@ -68,6 +66,18 @@ void Engine::distribute(RankComm& comm) {
     decomp::RcbOptions opt;
     opt.plane_tolerance = 1.0;
     dist_->cuts = decomp::rcb(pts, comm.size(), opt);
+    // A resumed run: the lists are those of the positions at the last rebuild, where load_state
+    // left the store's order (the checkpoint is one process's state, whatever ranks wrote it);
+    // the current positions come back after them.
+    std::vector<double> now[kDim];
+    if (resumed_) {
+        const std::vector<double>& built = search_->positions_at_build();
+        for (int d = 0; d < kDim; ++d) {
+            now[d].resize(n);
+            double* x = ps_.data(f_pos_, d);
+            for (std::size_t i = 0; i < n; ++i) now[d][ps_.id[i]] = x[i], x[i] = built[kDim * i + d];
+        }
+    }
     // Keep this rank's part, in the store's order (the key: the index in one process's store).
     std::vector<std::uint32_t> order;
     order.reserve(n);
@@ -87,6 +97,11 @@ void Engine::distribute(RankComm& comm) {
         ScopedTimer timer{stats_.timers.seconds[PhaseTimers::neighbours]};
         rebuild_distributed(false, false);
     }
+    if (resumed_)
+        for (int d = 0; d < kDim; ++d) {
+            double* x = ps_.data(f_pos_, d);
+            for (std::size_t i = 0; i < ps_.size(); ++i) x[i] = now[d][ps_.id[i]];
+        }
     index_owned();
 }
 
@@ -426,7 +441,8 @@ void Engine::with_global_view(const std::function<void()>& f) {
     }
     const std::size_t n = ps_.owned();
     const std::vector<double*> cols = field_columns(ps_);
-    const std::size_t stride = kAttrs + cols.size();
+    const std::size_t stride = kAttrs + cols.size() + kDim;  // + the position at the rebuild
+    const std::vector<double>& built = search_->positions_at_build();
     std::vector<double> mine(stride * n);
     for (std::size_t i = 0; i < n; ++i) {
         double* r = mine.data() + stride * i;
@@ -434,6 +450,7 @@ void Engine::with_global_view(const std::function<void()>& f) {
         r[1] = static_cast<double>(static_cast<int>(ps_.kind[i]));
         r[2] = ps_.material[i], r[3] = ps_.group[i], r[4] = ps_.id[i];
         for (std::size_t c = 0; c < cols.size(); ++c) r[kAttrs + c] = cols[c][i];
+        for (int d = 0; d < kDim; ++d) r[kAttrs + cols.size() + d] = built[kDim * i + d];
     }
     const std::vector<double> all = dist_->comm->gather(mine);
     if (rank() != 0) return;
@@ -455,6 +472,10 @@ void Engine::with_global_view(const std::function<void()>& f) {
         full.id[i] = static_cast<std::uint32_t>(r[4]);
         for (std::size_t c = 0; c < to.size(); ++c) to[c][i] = r[kAttrs + c];
     }
+    dist_->view_built.resize(kDim * total);
+    for (std::size_t i = 0; i < total; ++i)
+        for (int d = 0; d < kDim; ++d)
+            dist_->view_built[kDim * i + d] = all[stride * order[i] + kAttrs + to.size() + d];
     std::swap(ps_, full);
     std::vector<std::uint32_t> mon = monitor_index_;
     for (std::size_t k = 0; k < monitor_ids_.size(); ++k)
@@ -468,6 +489,7 @@ void Engine::with_global_view(const std::function<void()>& f) {
             std::swap(e.ps_, full);
             e.monitor_index_.swap(mon);
             e.dist_->viewing = false;
+            e.dist_->view_built = {};
         }
     } restore{*this, full, mon};
     dist_->viewing = true;

@@ -50,7 +50,8 @@ void Engine::save_state(std::vector<std::uint8_t>& out) const {
         w.put(r.peak_kinetic_energy), w.put(r.end_kinetic_energy);
     }
     // The lists and the rebuild test depend on where the particles were at the last rebuild.
-    w.put_vector(search_->positions_at_build());
+    // (Across ranks, in the global view: every particle's, in one process's order.)
+    w.put_vector(dist_ && dist_->viewing ? dist_->view_built : search_->positions_at_build());
     // Plugin state, each blob length-prefixed, in a fixed order: models, boundaries, motions.
     std::vector<std::uint8_t> blob;
     auto put_blob = [&](auto const& impl) {

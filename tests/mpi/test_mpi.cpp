@@ -37,20 +37,25 @@ void run_ranks(int ranks, int threads) {
           std::string::npos);
 }
 
-// `seisph run CASE --out DIR SETS` by one process (ranks 0) or under mpirun -np ranks.
-void run_case(const std::string& config, const std::string& sets, int ranks,
-              const std::filesystem::path& dir) {
+// `seisph run ARGS` by one process (ranks 0) or under mpirun -np ranks; its exit code.
+int seisph_run(const std::string& args, int ranks) {
     const std::string mpiexec = SEISPH_MPIEXEC;
     std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 "
                       "timeout 300 ";
     if (ranks > 0) cmd += mpiexec + " --oversubscribe -np " + std::to_string(ranks) + " ";
-    cmd += std::string(SEISPH_EXE) + " run " + (seisph::test::source_dir() / config).string() +
-           " --out " + dir.string() + " --force --quiet --threads 1 " + sets;
+    cmd += std::string(SEISPH_EXE) + " run " + args + " --quiet --threads 1";
     const auto r = seisph::test::shell(cmd);
     INFO(cmd);
     INFO(r.output);
     if (r.code == 124) FAIL("the run did not finish within 300 s");
-    REQUIRE(r.code == 0);
+    return r.code;
+}
+
+void run_case(const std::string& config, const std::string& sets, int ranks,
+              const std::filesystem::path& dir) {
+    REQUIRE(seisph_run((seisph::test::source_dir() / config).string() + " --out " + dir.string() +
+                           " --force " + sets,
+                       ranks) == 0);
 }
 
 std::size_t summary_number(const std::filesystem::path& dir, const std::string& key) {
@@ -104,6 +109,35 @@ TEST_CASE("mpirun -np 2, 4 seisph run: the shaken demo slope (fixity, free field
                         "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
                         "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
                         {2, 4}, 5);
+}
+
+TEST_CASE("mpirun seisph run: a checkpoint resumes on another rank count (2 -> 4, 2 -> one "
+          "process, one process -> 2) and ends as the uninterrupted run, bit for bit") {
+    const std::string config =
+        (seisph::test::source_dir() / "configs/demo/slope_shaken.toml").string();
+    const std::string sets =
+        " --set stages[0].duration=0.1 --set stages[1].duration=0.25 "
+        "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1";
+    const auto base = seisph::test::temp_dir("mpirun-resume");
+    run_case("configs/demo/slope_shaken.toml", sets, 0, base / "whole");
+    const std::string final_csv = seisph::test::read_file(base / "whole/particles/final.csv");
+    const std::string monitors = seisph::test::read_file(base / "whole/monitors.csv");
+    struct Leg {
+        const char* name;
+        int first, second;  // ranks before and after the interruption (0: one process)
+    };
+    for (const Leg leg : {Leg{"2to4", 2, 4}, Leg{"2to1", 2, 0}, Leg{"1to2", 0, 2}}) {
+        INFO(leg.name);
+        const auto dir = base / leg.name;
+        // --stop-after-steps: checkpoint at step 200 (of 430), exit 130 as after SIGINT
+        CHECK(seisph_run(config + " --out " + dir.string() + sets + " --stop-after-steps 200",
+                         leg.first) == 130);
+        REQUIRE(std::filesystem::exists(dir / "checkpoint.bin"));
+        REQUIRE(seisph_run("--resume " + dir.string() + sets, leg.second) == 0);
+        CHECK(seisph::test::read_file(dir / "particles/final.csv") == final_csv);
+        CHECK(seisph::test::read_file(dir / "monitors.csv") == monitors);
+    }
+    std::filesystem::remove_all(base);
 }
 
 #ifdef SEISPH_TEST_3D
