@@ -81,8 +81,8 @@ if(SEISPH_BUILD_3D)
   seisph_add_cli(seisph-cli-3d seisph-core-3d seisph-cli-3d)
 endif()
 
-# The MPI layer (SEISPH_MPI): ghost exchange, migration, global reductions. Not yet used by the
-# engine or the CLI, so not installed.
+# The MPI layer (SEISPH_MPI): ghost exchange, migration, global reductions, as a library for
+# tests/mpi/mpi_check (the CLI libraries compile mpi_comm.cpp in themselves), so not installed.
 if(SEISPH_WITH_MPI)
   add_library(seisph-mpi SHARED src/mpi_comm.cpp)
   target_link_libraries(seisph-mpi PUBLIC seisph-core MPI::MPI_CXX)

@@ -1,7 +1,9 @@
 // The MPI layer of the domain decomposition (issue 21 section 1): ghost exchange of selected
 // per-particle columns, particle migration between ranks, and the global reductions of a step
 // (min of dt, OR of the health flags, sums of energies). Built as libseisph-mpi when CMake
-// finds MPI (SEISPH_MPI); the header does not include <mpi.h>. Not yet wired into the engine.
+// finds MPI (SEISPH_MPI), and into each CLI library, where core/cli/mpi/rank_comm.cpp gives
+// it to the engine as a RankComm (`mpirun -np N seisph run`); the header does not include
+// <mpi.h>.
 //
 // A rank's particles are columns of doubles (ParticleStore's layout), owned particles in
 // [0, owned) and ghost slots after them, as decomp::RankPlan lays them out.
