@@ -1161,7 +1161,10 @@ void Engine::kick() {
     }
     vmax_ = std::sqrt(vmax2);
     amax_ = std::sqrt(amax2);
-    if (dist_) vmax_ = dist_->comm->max(vmax_), amax_ = dist_->comm->max(amax_);
+    if (dist_) {
+        ScopedTimer t{dist_->report.reduce_s};
+        vmax_ = dist_->comm->max(vmax_), amax_ = dist_->comm->max(amax_);
+    }
 }
 
 // The kick with Rayleigh's mass part (see kick()).
@@ -1191,7 +1194,10 @@ void Engine::kick_rayleigh() {
     }
     vmax_ = std::sqrt(vmax2);
     amax_ = std::sqrt(amax2);
-    if (dist_) vmax_ = dist_->comm->max(vmax_), amax_ = dist_->comm->max(amax_);
+    if (dist_) {
+        ScopedTimer t{dist_->report.reduce_s};
+        vmax_ = dist_->comm->max(vmax_), amax_ = dist_->comm->max(amax_);
+    }
 }
 
 // Drift: x_{n+1} = x_n + dt v_{n+1}, rho_{n+1} = rho_n + dt drho; a particle leaving the

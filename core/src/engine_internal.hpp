@@ -41,6 +41,7 @@ struct Engine::Ranks {
     std::vector<double> view_built;  ///< in the view: every particle's position at the rebuild
     bool state_synced = false;  ///< this step's ghost pos, vel, rho, stress are exchanged
     bool vel_synced = false;    ///< this step's kicked ghost velocities are exchanged
+    RankReport report;          ///< seconds and balance (rank_report)
     bool active() const { return !viewing; }
 };
 
@@ -50,6 +51,7 @@ void Engine::fail_together(bool bad, F&& fail) const {
         if (bad) fail();
         return;
     }
+    detail::ScopedTimer timer{dist_->report.reduce_s};
     if (!dist_->comm->any(bad)) return;
     int code = 0;
     std::string msg;

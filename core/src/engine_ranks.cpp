@@ -42,6 +42,11 @@ int Engine::rank() const {
     return dist_ ? dist_->comm->rank() : 0;
 }
 
+std::optional<RankReport> Engine::rank_report() const {
+    if (!dist_) return std::nullopt;
+    return dist_->report;
+}
+
 void Engine::distribute(RankComm& comm) {
     if (dist_) throw std::logic_error("Engine::distribute: called twice");
     if (second_order_)
@@ -50,6 +55,7 @@ void Engine::distribute(RankComm& comm) {
             "yet (its moments are not exchanged); run the case without mpirun, or set it false");
     dist_ = std::make_unique<Ranks>();
     dist_->comm = &comm;
+    dist_->report.ranks = comm.size();
     const std::size_t n = ps_.size();
     // The bisection of every particle, indexed by id (stable across reorders); plane cuts only
     // (a lattice plane goes to one side), so that owner_of places a moved particle by its
@@ -125,10 +131,12 @@ bool Engine::needs_rebuild_distributed() const {
         }
         moved = m != 0;
     }
+    ScopedTimer timer{dist_->report.reduce_s};
     return dist_->comm->any(moved);
 }
 
 void Engine::rebuild_distributed(bool migrate, bool count) {
+    ScopedTimer timer{dist_->report.rebuild_s};
     const RankComm& comm = *dist_->comm;
     std::size_t n = ps_.owned();
     ps_.resize(n);  // the ghosts go; the new plan brings them back
@@ -214,6 +222,10 @@ void Engine::rebuild_distributed(bool migrate, bool count) {
                                  std::span<const std::uint32_t>(ps_.id.data(), n), width);
     const decomp::RankPlan& plan = dist_->plan;
     const std::size_t m = plan.size();
+    dist_->report.imbalance = total > 0 ? comm.max(static_cast<double>(n)) * comm.size() /
+                                              static_cast<double>(total)
+                                        : 1.0;
+    dist_->report.ghosts = comm.sum(std::uint64_t{m - n});
     ps_.resize(m);
     ps_.set_owned(n);
     {
@@ -341,6 +353,7 @@ void Engine::rebuild_distributed(bool migrate, bool count) {
 }
 
 void Engine::sync(std::initializer_list<FieldId> fields) {
+    ScopedTimer timer{dist_->report.exchange_s};
     std::vector<double*> cols;
     for (const FieldId f : fields)
         if (f >= 0)
@@ -382,9 +395,11 @@ void Engine::sync_before(StepPhase p) {
 void Engine::sync_after(StepPhase p) {
     using P = StepPhase;
     switch (p) {
-        case P::time_step:
+        case P::time_step: {
+            ScopedTimer timer{dist_->report.reduce_s};
             dt_ = dist_->comm->min(dt_);
             break;
+        }
         case P::boundaries_pre:
             sync({f_vel_, f_stress_});  // the walls' virtual state
             break;
@@ -399,6 +414,7 @@ void Engine::sync_after(StepPhase p) {
 // One process's kinetic_energy (chunks of 4096 particles in store order, summed in order) from
 // every rank's particles, on rank 0, in the key order.
 double Engine::global_kinetic_energy() const {
+    ScopedTimer timer{dist_->report.gather_s};
     const std::size_t n = ps_.owned();
     const double* m = ps_.data(f_mass_);
     const double* v[kDim];
@@ -439,6 +455,8 @@ void Engine::with_global_view(const std::function<void()>& f) {
         f();
         return;
     }
+    std::optional<ScopedTimer> timer;
+    timer.emplace(dist_->report.gather_s);
     const std::size_t n = ps_.owned();
     const std::vector<double*> cols = field_columns(ps_);
     const std::size_t stride = kAttrs + cols.size() + kDim;  // + the position at the rebuild
@@ -493,6 +511,7 @@ void Engine::with_global_view(const std::function<void()>& f) {
         }
     } restore{*this, full, mon};
     dist_->viewing = true;
+    timer.reset();  // the gather and the view's set-up; f's own time is the observers'
     f();
 }
 

@@ -460,6 +460,17 @@ Json RunWriter::finish(const Engine& e, const std::string& status, const std::st
         if (k == PhaseTimers::output) v += out_s;
         j["timers"][PhaseTimers::names[k]] = v;
     }
+    if (const auto r = e.rank_report()) {  // across MPI ranks: rank 0's communication
+        Json m = Json::object();
+        m["ranks"] = r->ranks;
+        m["exchange_s"] = r->exchange_s;
+        m["reduce_s"] = r->reduce_s;
+        m["rebuild_s"] = r->rebuild_s;
+        m["gather_s"] = r->gather_s;
+        m["imbalance"] = r->imbalance;
+        m["ghosts"] = r->ghosts;
+        j["mpi"] = m;
+    }
     for (PluginKind k :
          {PluginKind::constitutive, PluginKind::boundary, PluginKind::ground_motion}) {
         Json::Array names;

@@ -77,6 +77,8 @@ void same_as_one_process(const std::string& name, const std::string& config,
     const std::string monitors = seisph::test::read_file(base / "serial/monitors.csv");
     REQUIRE(final_csv.size() > 1000);
     REQUIRE(monitors.size() > 100);
+    CHECK(seisph::test::read_file(base / "serial/summary.json").find("\"mpi\"") ==
+          std::string::npos);
     for (int n : ranks) {
         const auto dir = base / ("ranks" + std::to_string(n));
         run_case(config, sets, n, dir);
@@ -85,8 +87,9 @@ void same_as_one_process(const std::string& name, const std::string& config,
         CHECK(summary_number(dir, "neighbour_rebuilds") == rebuilds);
         CHECK(seisph::test::read_file(dir / "particles/final.csv") == final_csv);
         CHECK(seisph::test::read_file(dir / "monitors.csv") == monitors);
-        // written once: rank 0's files only, one summary
-        CHECK(std::filesystem::exists(dir / "summary.json"));
+        // the communication of the run in summary.json "mpi" (one process has none)
+        CHECK(summary_number(dir, "ranks") == static_cast<std::size_t>(n));
+        CHECK((summary_number(dir, "ghosts") > 0) == (n > 1));
     }
     std::filesystem::remove_all(base);
 }

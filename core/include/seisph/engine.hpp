@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -42,6 +43,19 @@ struct RunStats {
     std::size_t neighbour_rebuilds = 0;
     double min_dt = 0, max_dt = 0;
     PhaseTimers timers;
+};
+
+/// A run across MPI ranks (Engine::distribute): this rank's seconds in each kind of
+/// communication (waiting for the others included: the imbalance shows there) and the balance
+/// of the last neighbour rebuild (summary.json "mpi").
+struct RankReport {
+    int ranks = 1;
+    double exchange_s = 0;  ///< the step's ghost exchanges
+    double reduce_s = 0;    ///< global reductions: dt, vmax / amax, the health flags, rebuild test
+    double rebuild_s = 0;   ///< neighbour rebuilds: migration, ghost plan, lists
+    double gather_s = 0;    ///< to rank 0: the global view (outputs), the kinetic energy
+    double imbalance = 1;   ///< most owned particles on a rank / the mean, at the last rebuild
+    std::uint64_t ghosts = 0;  ///< ghosts on all ranks together, at the last rebuild
 };
 
 class Engine;
@@ -158,6 +172,8 @@ class Engine {
     bool distributed() const { return dist_ != nullptr; }
     /// This rank (0 without distribute).
     int rank() const;
+    /// The communication and balance of a run across ranks; nullopt in one process.
+    std::optional<RankReport> rank_report() const;
     /// Collective over the ranks: f runs on rank 0 with every particle in this engine's store,
     /// in the order one process would hold them, and the store back as it was after it (the
     /// writers' final outputs). One process: f() at once.
