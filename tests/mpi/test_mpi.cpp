@@ -38,12 +38,13 @@ void run_ranks(int ranks, int threads) {
 }
 
 // `seisph run ARGS` by one process (ranks 0) or under mpirun -np ranks; its exit code.
-int seisph_run(const std::string& args, int ranks) {
+int seisph_run(const std::string& args, int ranks, int threads = 1) {
     const std::string mpiexec = SEISPH_MPIEXEC;
-    std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 "
-                      "timeout 300 ";
+    std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=" +
+                      std::to_string(threads) + " timeout 300 ";
     if (ranks > 0) cmd += mpiexec + " --oversubscribe -np " + std::to_string(ranks) + " ";
-    cmd += std::string(SEISPH_EXE) + " run " + args + " --quiet --threads 1";
+    cmd += std::string(SEISPH_EXE) + " run " + args + " --quiet --threads " +
+           std::to_string(threads);
     const auto r = seisph::test::shell(cmd);
     INFO(cmd);
     INFO(r.output);
@@ -52,10 +53,10 @@ int seisph_run(const std::string& args, int ranks) {
 }
 
 void run_case(const std::string& config, const std::string& sets, int ranks,
-              const std::filesystem::path& dir) {
+              const std::filesystem::path& dir, int threads = 1) {
     REQUIRE(seisph_run((seisph::test::source_dir() / config).string() + " --out " + dir.string() +
                            " --force " + sets,
-                       ranks) == 0);
+                       ranks, threads) == 0);
 }
 
 std::size_t summary_number(const std::filesystem::path& dir, const std::string& key) {
@@ -68,7 +69,7 @@ std::size_t summary_number(const std::filesystem::path& dir, const std::string& 
 // The case on one process, then on each rank count: the same files, byte for byte.
 void same_as_one_process(const std::string& name, const std::string& config,
                          const std::string& sets, std::vector<int> ranks,
-                         std::size_t min_rebuilds) {
+                         std::size_t min_rebuilds, int threads = 1) {
     const auto base = seisph::test::temp_dir("mpirun-" + name);
     run_case(config, sets, 0, base / "serial");
     const std::size_t rebuilds = summary_number(base / "serial", "neighbour_rebuilds");
@@ -81,8 +82,8 @@ void same_as_one_process(const std::string& name, const std::string& config,
           std::string::npos);
     for (int n : ranks) {
         const auto dir = base / ("ranks" + std::to_string(n));
-        run_case(config, sets, n, dir);
-        INFO(n << " ranks, " << dir);
+        run_case(config, sets, n, dir, threads);
+        INFO(n << " ranks of " << threads << " threads, " << dir);
         CHECK(summary_number(dir, "steps") == summary_number(base / "serial", "steps"));
         CHECK(summary_number(dir, "neighbour_rebuilds") == rebuilds);
         CHECK(seisph::test::read_file(dir / "particles/final.csv") == final_csv);
@@ -112,6 +113,14 @@ TEST_CASE("mpirun -np 2, 4 seisph run: the shaken demo slope (fixity, free field
                         "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
                         "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
                         {2, 4}, 5);
+}
+
+TEST_CASE("mpirun -np 2 seisph run --threads 2 (hybrid): the shaken slope equals one process of one "
+          "thread bit for bit") {
+    same_as_one_process("hybrid", "configs/demo/slope_shaken.toml",
+                        "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
+                        "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
+                        {2}, 5, 2);
 }
 
 TEST_CASE("mpirun seisph run: a checkpoint resumes on another rank count (2 -> 4, 2 -> one "
