@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numeric>
 
@@ -56,6 +57,20 @@ void Engine::distribute(RankComm& comm) {
     dist_ = std::make_unique<Ranks>();
     dist_->comm = &comm;
     dist_->report.ranks = comm.size();
+    // The imbalance above which a rebuild bisects the particles anew (every rank reads the
+    // same environment from mpirun): SEISPH_REBALANCE_THRESHOLD, default 1.1 (10 % above the
+    // mean); 0 rebalances at every rebuild (the tests).
+    dist_->report.rebalance_threshold = 1.1;
+    if (const char* t = std::getenv("SEISPH_REBALANCE_THRESHOLD")) {
+        char* end = nullptr;
+        const double v = std::strtod(t, &end);
+        if (end == t || *end != '\0' || !(v >= 0) || !std::isfinite(v))
+            throw InputError(std::string("SEISPH_REBALANCE_THRESHOLD = '") + t +
+                             "': not a number >= 0 (the imbalance, most owned particles on a "
+                             "rank over the mean, above which a neighbour rebuild rebalances; "
+                             "default 1.1)");
+        dist_->report.rebalance_threshold = v;
+    }
     const std::size_t n = ps_.size();
     // The bisection of every particle, indexed by id (stable across reorders); plane cuts only
     // (a lattice plane goes to one side), so that owner_of places a moved particle by its
@@ -141,15 +156,25 @@ void Engine::rebuild_distributed(bool migrate, bool count) {
     std::size_t n = ps_.owned();
     ps_.resize(n);  // the ghosts go; the new plan brings them back
     if (migrate) {
-        // Every owned particle to the rank whose region of the cut tree holds it now.
+        // Every owned particle to the rank whose region of the cut tree holds it now; when
+        // the last rebuild left the ranks unbalanced, a new bisection first (Comm::rcb: its
+        // result depends on the particles only, not on where they are now).
         std::vector<std::int32_t> dest(n);
         {
             const double* x[kDim];
             for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
-            for (std::size_t i = 0; i < n; ++i) {
-                double p[3] = {0, 0, 0};
-                for (int d = 0; d < kDim; ++d) p[d] = x[d][i];
-                dest[i] = dist_->cuts.owner_of(p);
+            if (comm.size() > 1 &&
+                dist_->report.imbalance > dist_->report.rebalance_threshold) {
+                dist_->cuts = comm.rcb(kDim, std::span<const double* const>(x, kDim), n,
+                                       comm.size());
+                std::copy(dist_->cuts.owner.begin(), dist_->cuts.owner.end(), dest.begin());
+                ++dist_->report.rebalances;
+            } else {
+                for (std::size_t i = 0; i < n; ++i) {
+                    double p[3] = {0, 0, 0};
+                    for (int d = 0; d < kDim; ++d) p[d] = x[d][i];
+                    dest[i] = dist_->cuts.owner_of(p);
+                }
             }
         }
         RankParticles rp;

@@ -469,6 +469,8 @@ Json RunWriter::finish(const Engine& e, const std::string& status, const std::st
         m["gather_s"] = r->gather_s;
         m["imbalance"] = r->imbalance;
         m["ghosts"] = r->ghosts;
+        m["rebalances"] = r->rebalances;
+        m["rebalance_threshold"] = r->rebalance_threshold;
         j["mpi"] = m;
     }
     for (PluginKind k :

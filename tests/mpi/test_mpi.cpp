@@ -38,9 +38,9 @@ void run_ranks(int ranks, int threads) {
 }
 
 // `seisph run ARGS` by one process (ranks 0) or under mpirun -np ranks; its exit code.
-int seisph_run(const std::string& args, int ranks, int threads = 1) {
+int seisph_run(const std::string& args, int ranks, int threads = 1, const std::string& env = "") {
     const std::string mpiexec = SEISPH_MPIEXEC;
-    std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=" +
+    std::string cmd = env + " OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=" +
                       std::to_string(threads) + " timeout 300 ";
     if (ranks > 0) cmd += mpiexec + " --oversubscribe -np " + std::to_string(ranks) + " ";
     cmd += std::string(SEISPH_EXE) + " run " + args + " --quiet --threads " +
@@ -53,10 +53,10 @@ int seisph_run(const std::string& args, int ranks, int threads = 1) {
 }
 
 void run_case(const std::string& config, const std::string& sets, int ranks,
-              const std::filesystem::path& dir, int threads = 1) {
+              const std::filesystem::path& dir, int threads = 1, const std::string& env = "") {
     REQUIRE(seisph_run((seisph::test::source_dir() / config).string() + " --out " + dir.string() +
                            " --force " + sets,
-                       ranks, threads) == 0);
+                       ranks, threads, env) == 0);
 }
 
 std::size_t summary_number(const std::filesystem::path& dir, const std::string& key) {
@@ -69,7 +69,8 @@ std::size_t summary_number(const std::filesystem::path& dir, const std::string& 
 // The case on one process, then on each rank count: the same files, byte for byte.
 void same_as_one_process(const std::string& name, const std::string& config,
                          const std::string& sets, std::vector<int> ranks,
-                         std::size_t min_rebuilds, int threads = 1) {
+                         std::size_t min_rebuilds, int threads = 1,
+                         const std::string& env = "") {
     const auto base = seisph::test::temp_dir("mpirun-" + name);
     run_case(config, sets, 0, base / "serial");
     const std::size_t rebuilds = summary_number(base / "serial", "neighbour_rebuilds");
@@ -82,7 +83,7 @@ void same_as_one_process(const std::string& name, const std::string& config,
           std::string::npos);
     for (int n : ranks) {
         const auto dir = base / ("ranks" + std::to_string(n));
-        run_case(config, sets, n, dir, threads);
+        run_case(config, sets, n, dir, threads, env);
         INFO(n << " ranks of " << threads << " threads, " << dir);
         CHECK(summary_number(dir, "steps") == summary_number(base / "serial", "steps"));
         CHECK(summary_number(dir, "neighbour_rebuilds") == rebuilds);
@@ -91,6 +92,7 @@ void same_as_one_process(const std::string& name, const std::string& config,
         // the communication of the run in summary.json "mpi" (one process has none)
         CHECK(summary_number(dir, "ranks") == static_cast<std::size_t>(n));
         CHECK((summary_number(dir, "ghosts") > 0) == (n > 1));
+        if (!env.empty()) CHECK((summary_number(dir, "rebalances") > 0) == (n > 1));
     }
     std::filesystem::remove_all(base);
 }
@@ -121,6 +123,14 @@ TEST_CASE("mpirun -np 2 seisph run --threads 2 (hybrid): the shaken slope equals
                         "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
                         "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
                         {2}, 5, 2);
+}
+
+TEST_CASE("mpirun -np 2, 4 seisph run, rebalancing at every rebuild (SEISPH_REBALANCE_THRESHOLD=0): "
+          "the shaken slope equals one process bit for bit") {
+    same_as_one_process("rebalance", "configs/demo/slope_shaken.toml",
+                        "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
+                        "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
+                        {2, 4}, 5, 1, "SEISPH_REBALANCE_THRESHOLD=0");
 }
 
 TEST_CASE("mpirun seisph run: a checkpoint resumes on another rank count (2 -> 4, 2 -> one "

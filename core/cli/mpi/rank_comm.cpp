@@ -47,6 +47,10 @@ class WorldComm final : public RankComm {
                                std::span<const std::uint32_t> id, double w) const override {
         return comm_.halo_plan(dim, x, n, id, w);
     }
+    decomp::Decomposition rcb(int dim, std::span<const double* const> x, std::size_t n,
+                              int parts) const override {
+        return comm_.rcb(dim, x, n, nullptr, parts);
+    }
     std::vector<double> gather(std::span<const double> v) const override {
         const int n = static_cast<int>(v.size());
         std::vector<int> counts(rank_ == 0 ? size_ : 0), disp(counts.size());

@@ -35,6 +35,10 @@ class RankComm {
     /// The ghosts within w of this rank's n owned particles (seisph::mpi::Comm::halo_plan).
     virtual decomp::RankPlan halo_plan(int dim, std::span<const double* const> x, std::size_t n,
                                        std::span<const std::uint32_t> id, double w) const = 0;
+    /// The bisection of every rank's points into `parts`, without gathering them
+    /// (seisph::mpi::Comm::rcb: plane cuts; owner holds this rank's points' parts).
+    virtual decomp::Decomposition rcb(int dim, std::span<const double* const> x, std::size_t n,
+                                      int parts) const = 0;
     /// Every rank's values, concatenated in rank order, on rank 0 (empty elsewhere).
     virtual std::vector<double> gather(std::span<const double> v) const = 0;
     /// Rank 0's values on every rank.
