@@ -240,6 +240,29 @@ void Engine::rebuild_distributed(bool migrate, bool count) {
     for (int d = 0; d < kDim; ++d)
         gn[d] = std::max(1L, static_cast<long>((hi[d] - lo[d]) * inv_cell) + 1);
 
+    // The owned particles in one process's order, (cell, key): neighbours near in memory.
+    {
+        std::vector<long> oc(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            long k = 0;
+            for (int d = kDim - 1; d >= 0; --d)
+                k = k * gn[d] +
+                    std::clamp(static_cast<long>((x[d][i] - lo[d]) * inv_cell), 0L, gn[d] - 1);
+            oc[i] = k;
+        }
+        std::vector<std::uint32_t> ord(n);
+        std::iota(ord.begin(), ord.end(), 0u);
+        const std::vector<std::uint64_t>& key = dist_->key;
+        std::sort(ord.begin(), ord.end(), [&](std::uint32_t a, std::uint32_t b) {
+            return oc[a] != oc[b] ? oc[a] < oc[b] : key[a] < key[b];
+        });
+        ps_.permute(ord);
+        std::vector<std::uint64_t> k2(n);
+        for (std::size_t i = 0; i < n; ++i) k2[i] = key[ord[i]];
+        dist_->key.swap(k2);
+        for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
+    }
+
     // The ghosts: every particle of another rank that shares a cell with one of ours or lies
     // within the list radius of one (a cell's diagonal, sqrt(D) rc, covers both).
     const double width = std::sqrt(static_cast<double>(kDim)) * rc * (1 + 1e-6);
