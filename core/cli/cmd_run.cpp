@@ -398,9 +398,8 @@ int cmd_run(const std::vector<std::string>& args) {
     if (!quiet) {
         std::cerr << "seisph: " << cs.name << ": " << engine.particles().size() << " particles, "
                   << omp_get_max_threads() << " threads"
-                  << (mpi ? " x " + std::to_string(mpi->comm().size()) + " MPI ranks" : "")
-                  << ", " << engine.end_time()
-                  << " s simulated -> " << dir.string();
+                  << (mpi ? " x " + std::to_string(mpi->comm().size()) + " MPI ranks" : "") << ", "
+                  << engine.end_time() << " s simulated -> " << dir.string();
         if (ck)
             std::cerr << " (resumed at t = " << engine.time() << " s, step " << engine.stats().steps
                       << ")";
@@ -424,8 +423,7 @@ int cmd_run(const std::vector<std::string>& args) {
         const auto finish = [&](const std::string& status, const std::string& why,
                                 double failure_time) {
             Json j;
-            engine.with_global_view(
-                [&] { j = writer.finish(engine, status, why, failure_time); });
+            engine.with_global_view([&] { j = writer.finish(engine, status, why, failure_time); });
             return j;
         };
         RunControl control;

@@ -105,8 +105,8 @@ std::string Engine::group_name(std::size_t i) const {
 }
 
 std::size_t Engine::count(Kind k) const {
-    const auto c = static_cast<std::size_t>(
-        std::count(ps_.kind.begin(), ps_.kind.begin() + ps_.owned(), k));
+    const auto c =
+        static_cast<std::size_t>(std::count(ps_.kind.begin(), ps_.kind.begin() + ps_.owned(), k));
     return dist_ && dist_->active() ? dist_->comm->sum(std::uint64_t{c}) : c;
 }
 

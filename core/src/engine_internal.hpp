@@ -37,11 +37,11 @@ struct Engine::Ranks {
     /// particles (the neighbour search's stable sort by cell, rebuild after rebuild), so that
     /// neighbour lists, and with them every pair sum, come out in the single-process order.
     std::vector<std::uint64_t> key;
-    bool viewing = false;       ///< inside with_global_view (rank 0): act as one process
+    bool viewing = false;            ///< inside with_global_view (rank 0): act as one process
     std::vector<double> view_built;  ///< in the view: every particle's position at the rebuild
-    bool state_synced = false;  ///< this step's ghost pos, vel, rho, stress are exchanged
-    bool vel_synced = false;    ///< this step's kicked ghost velocities are exchanged
-    RankReport report;          ///< seconds and balance (rank_report)
+    bool state_synced = false;       ///< this step's ghost pos, vel, rho, stress are exchanged
+    bool vel_synced = false;         ///< this step's kicked ghost velocities are exchanged
+    RankReport report;               ///< seconds and balance (rank_report)
     bool active() const { return !viewing; }
 };
 

@@ -96,7 +96,8 @@ void Engine::distribute(RankComm& comm) {
         for (int d = 0; d < kDim; ++d) {
             now[d].resize(n);
             double* x = ps_.data(f_pos_, d);
-            for (std::size_t i = 0; i < n; ++i) now[d][ps_.id[i]] = x[i], x[i] = built[kDim * i + d];
+            for (std::size_t i = 0; i < n; ++i)
+                now[d][ps_.id[i]] = x[i], x[i] = built[kDim * i + d];
         }
     }
     // Keep this rank's part, in the store's order (the key: the index in one process's store).
@@ -163,10 +164,9 @@ void Engine::rebuild_distributed(bool migrate, bool count) {
         {
             const double* x[kDim];
             for (int d = 0; d < kDim; ++d) x[d] = ps_.data(f_pos_, d);
-            if (comm.size() > 1 &&
-                dist_->report.imbalance > dist_->report.rebalance_threshold) {
-                dist_->cuts = comm.rcb(kDim, std::span<const double* const>(x, kDim), n,
-                                       comm.size());
+            if (comm.size() > 1 && dist_->report.imbalance > dist_->report.rebalance_threshold) {
+                dist_->cuts =
+                    comm.rcb(kDim, std::span<const double* const>(x, kDim), n, comm.size());
                 std::copy(dist_->cuts.owner.begin(), dist_->cuts.owner.end(), dest.begin());
                 ++dist_->report.rebalances;
             } else {
@@ -270,9 +270,9 @@ void Engine::rebuild_distributed(bool migrate, bool count) {
                                  std::span<const std::uint32_t>(ps_.id.data(), n), width);
     const decomp::RankPlan& plan = dist_->plan;
     const std::size_t m = plan.size();
-    dist_->report.imbalance = total > 0 ? comm.max(static_cast<double>(n)) * comm.size() /
-                                              static_cast<double>(total)
-                                        : 1.0;
+    dist_->report.imbalance =
+        total > 0 ? comm.max(static_cast<double>(n)) * comm.size() / static_cast<double>(total)
+                  : 1.0;
     dist_->report.ghosts = comm.sum(std::uint64_t{m - n});
     ps_.resize(m);
     ps_.set_owned(n);
@@ -523,9 +523,8 @@ void Engine::with_global_view(const std::function<void()>& f) {
     const std::size_t total = all.size() / stride;
     std::vector<std::uint32_t> order(total);
     std::iota(order.begin(), order.end(), 0u);
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return all[stride * a] < all[stride * b];
-    });
+    std::sort(order.begin(), order.end(),
+              [&](std::uint32_t a, std::uint32_t b) { return all[stride * a] < all[stride * b]; });
     ParticleStore full = ps_;
     full.resize(total);
     full.set_owned(total);

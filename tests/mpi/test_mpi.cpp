@@ -40,11 +40,12 @@ void run_ranks(int ranks, int threads) {
 // `seisph run ARGS` by one process (ranks 0) or under mpirun -np ranks; its exit code.
 int seisph_run(const std::string& args, int ranks, int threads = 1, const std::string& env = "") {
     const std::string mpiexec = SEISPH_MPIEXEC;
-    std::string cmd = env + " OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=" +
-                      std::to_string(threads) + " timeout 300 ";
+    std::string cmd =
+        env + " OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=" +
+        std::to_string(threads) + " timeout 300 ";
     if (ranks > 0) cmd += mpiexec + " --oversubscribe -np " + std::to_string(ranks) + " ";
-    cmd += std::string(SEISPH_EXE) + " run " + args + " --quiet --threads " +
-           std::to_string(threads);
+    cmd +=
+        std::string(SEISPH_EXE) + " run " + args + " --quiet --threads " + std::to_string(threads);
     const auto r = seisph::test::shell(cmd);
     INFO(cmd);
     INFO(r.output);
@@ -68,9 +69,8 @@ std::size_t summary_number(const std::filesystem::path& dir, const std::string& 
 
 // The case on one process, then on each rank count: the same files, byte for byte.
 void same_as_one_process(const std::string& name, const std::string& config,
-                         const std::string& sets, std::vector<int> ranks,
-                         std::size_t min_rebuilds, int threads = 1,
-                         const std::string& env = "") {
+                         const std::string& sets, std::vector<int> ranks, std::size_t min_rebuilds,
+                         int threads = 1, const std::string& env = "") {
     const auto base = seisph::test::temp_dir("mpirun-" + name);
     run_case(config, sets, 0, base / "serial");
     const std::size_t rebuilds = summary_number(base / "serial", "neighbour_rebuilds");
@@ -107,8 +107,9 @@ TEST_CASE("mpirun -np 1, 2, 4 seisph run: a 2D elastic wave equals one process b
                         {1, 2, 4}, 3);
 }
 
-TEST_CASE("mpirun -np 2, 4 seisph run: the shaken demo slope (fixity, free field, Drucker-Prager) "
-          "equals one process bit for bit") {
+TEST_CASE(
+    "mpirun -np 2, 4 seisph run: the shaken demo slope (fixity, free field, Drucker-Prager) "
+    "equals one process bit for bit") {
     // geostatic 0.1 s, shaking 0.25 s with the record moved to start at 0.1 s, rest 0.05 s:
     // about 430 steps, 12 neighbour rebuilds
     same_as_one_process("slope", "configs/demo/slope_shaken.toml",
@@ -117,24 +118,27 @@ TEST_CASE("mpirun -np 2, 4 seisph run: the shaken demo slope (fixity, free field
                         {2, 4}, 5);
 }
 
-TEST_CASE("mpirun -np 2 seisph run --threads 2 (hybrid): the shaken slope equals one process of one "
-          "thread bit for bit") {
+TEST_CASE(
+    "mpirun -np 2 seisph run --threads 2 (hybrid): the shaken slope equals one process of one "
+    "thread bit for bit") {
     same_as_one_process("hybrid", "configs/demo/slope_shaken.toml",
                         "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
                         "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
                         {2}, 5, 2);
 }
 
-TEST_CASE("mpirun -np 2, 4 seisph run, rebalancing at every rebuild (SEISPH_REBALANCE_THRESHOLD=0): "
-          "the shaken slope equals one process bit for bit") {
+TEST_CASE(
+    "mpirun -np 2, 4 seisph run, rebalancing at every rebuild (SEISPH_REBALANCE_THRESHOLD=0): "
+    "the shaken slope equals one process bit for bit") {
     same_as_one_process("rebalance", "configs/demo/slope_shaken.toml",
                         "--set stages[0].duration=0.1 --set stages[1].duration=0.25 "
                         "--set stages[2].duration=0.05 --set ground_motions.kobe.start_time=0.1",
                         {2, 4}, 5, 1, "SEISPH_REBALANCE_THRESHOLD=0");
 }
 
-TEST_CASE("mpirun seisph run: a checkpoint resumes on another rank count (2 -> 4, 2 -> one "
-          "process, one process -> 2) and ends as the uninterrupted run, bit for bit") {
+TEST_CASE(
+    "mpirun seisph run: a checkpoint resumes on another rank count (2 -> 4, 2 -> one "
+    "process, one process -> 2) and ends as the uninterrupted run, bit for bit") {
     const std::string config =
         (seisph::test::source_dir() / "configs/demo/slope_shaken.toml").string();
     const std::string sets =
@@ -163,8 +167,9 @@ TEST_CASE("mpirun seisph run: a checkpoint resumes on another rank count (2 -> 4
 }
 
 #ifdef SEISPH_TEST_3D
-TEST_CASE("mpirun -np 2, 4 seisph run: a 3D P wave with momentum_correction equals one process "
-          "bit for bit") {
+TEST_CASE(
+    "mpirun -np 2, 4 seisph run: a 3D P wave with momentum_correction equals one process "
+    "bit for bit") {
     same_as_one_process("p_wave_3d", "configs/verification/3d/p_wave.toml",
                         "--set stages[0].duration=0.006 --set initial.velocity_pulse.amplitude=2 "
                         "--set discretisation.momentum_correction=true "

@@ -55,8 +55,8 @@ struct RankReport {
     double rebuild_s = 0;   ///< neighbour rebuilds: migration, ghost plan, lists
     double gather_s = 0;    ///< to rank 0: the global view (outputs), the kinetic energy
     double imbalance = 1;   ///< most owned particles on a rank / the mean, at the last rebuild
-    std::uint64_t ghosts = 0;  ///< ghosts on all ranks together, at the last rebuild
-    std::uint64_t rebalances = 0;  ///< rebuilds that bisected the particles anew
+    std::uint64_t ghosts = 0;        ///< ghosts on all ranks together, at the last rebuild
+    std::uint64_t rebalances = 0;    ///< rebuilds that bisected the particles anew
     double rebalance_threshold = 0;  ///< the imbalance above which a rebuild rebalances
 };
 
