@@ -6,8 +6,10 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,6 +23,7 @@
 namespace seisph {
 
 class Registry;
+class RankComm;
 
 /// Wall-clock seconds per phase of the step.
 struct PhaseTimers {
@@ -40,6 +43,21 @@ struct RunStats {
     std::size_t neighbour_rebuilds = 0;
     double min_dt = 0, max_dt = 0;
     PhaseTimers timers;
+};
+
+/// A run across MPI ranks (Engine::distribute): this rank's seconds in each kind of
+/// communication (waiting for the others included: the imbalance shows there) and the balance
+/// of the last neighbour rebuild (summary.json "mpi").
+struct RankReport {
+    int ranks = 1;
+    double exchange_s = 0;  ///< the step's ghost exchanges
+    double reduce_s = 0;    ///< global reductions: dt, vmax / amax, the health flags, rebuild test
+    double rebuild_s = 0;   ///< neighbour rebuilds: migration, ghost plan, lists
+    double gather_s = 0;    ///< to rank 0: the global view (outputs), the kinetic energy
+    double imbalance = 1;   ///< most owned particles on a rank / the mean, at the last rebuild
+    std::uint64_t ghosts = 0;        ///< ghosts on all ranks together, at the last rebuild
+    std::uint64_t rebalances = 0;    ///< rebuilds that bisected the particles anew
+    double rebalance_threshold = 0;  ///< the imbalance above which a rebuild rebalances
 };
 
 class Engine;
@@ -146,6 +164,23 @@ class Engine {
     /// Kinetic energy of the soil (J; per metre in 2D).
     double kinetic_energy() const;
 
+    /// Spread the run over the ranks of `comm` (mpirun, issue 21): every rank builds the same
+    /// engine from the case, then keeps its part of the particles (recursive coordinate
+    /// bisection) with the ghosts its pair loops read after them. Call once, before run(); the
+    /// steps then give the single-process result bit for bit (README, "MPI domain
+    /// decomposition"). Observers run on rank 0 only, on a view holding every particle in the
+    /// single-process order (with_global_view).
+    void distribute(RankComm& comm);
+    bool distributed() const { return dist_ != nullptr; }
+    /// This rank (0 without distribute).
+    int rank() const;
+    /// The communication and balance of a run across ranks; nullopt in one process.
+    std::optional<RankReport> rank_report() const;
+    /// Collective over the ranks: f runs on rank 0 with every particle in this engine's store,
+    /// in the order one process would hold them, and the store back as it was after it (the
+    /// writers' final outputs). One process: f() at once.
+    void with_global_view(const std::function<void()>& f);
+
     /// One step of the current stage (exposed for tests and benchmarks); the adaptive step
     /// is clipped so that time does not pass `until`.
     void step(double until = std::numeric_limits<double>::infinity());
@@ -205,6 +240,19 @@ class Engine {
     const std::vector<std::string>& boundary_plans() const { return boundary_plans_; }
 
   private:
+    struct Ranks;                  ///< the run's ranks and this rank's ghosts (engine_ranks.cpp)
+    std::unique_ptr<Ranks> dist_;  ///< null in one process
+    void rebuild_distributed(bool migrate, bool count);
+    bool needs_rebuild_distributed() const;
+    void index_owned();
+    void sync(std::initializer_list<FieldId> fields);
+    void sync_before(StepPhase p);
+    void sync_after(StepPhase p);
+    double global_kinetic_energy() const;
+    /// A health check across the ranks: when `bad` on any rank, the ranks that have it run
+    /// `fail` (which throws), and every rank throws the first rank's error.
+    template <class F>
+    void fail_together(bool bad, F&& fail) const;
     void generate_particles();
     void setup_stabilisation();
     void collect_pair_modifiers();
