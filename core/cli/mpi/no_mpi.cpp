@@ -5,18 +5,6 @@
 
 namespace seisph::cli {
 
-int mpirun_world_size() {
-    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"})
-        if (const char* s = std::getenv(v)) return std::atoi(s);
-    return std::getenv("PMIX_RANK") ? 1 : 0;
-}
-
-int mpirun_world_rank() {
-    for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
-        if (const char* s = std::getenv(v)) return std::atoi(s);
-    return 0;
-}
-
 std::unique_ptr<MpiSession> start_mpi() {
     return nullptr;
 }
