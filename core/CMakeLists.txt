@@ -93,6 +93,9 @@ function(seisph_add_cli target core output)
     add_library(${target} SHARED ${SEISPH_CLI_SOURCES} cli/mpi/no_mpi.cpp)
   endif()
   target_link_libraries(${target} PRIVATE ${core} Boost::program_options)
+  # What this build holds, for `seisph --version`.
+  target_compile_definitions(${target} PRIVATE SEISPH_HAS_3D=$<BOOL:${SEISPH_BUILD_3D}>
+    SEISPH_HAS_MPI=$<BOOL:${SEISPH_WITH_MPI}> SEISPH_HAS_NATIVE=$<BOOL:${SEISPH_NATIVE}>)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${output}
     CXX_VISIBILITY_PRESET hidden BUILD_RPATH "$ORIGIN" INSTALL_RPATH "$ORIGIN")
 endfunction()

@@ -40,7 +40,12 @@ extern "C" __attribute__((visibility("default"))) int seisph_cli_main(int argc, 
     args.erase(args.begin());
     try {
         if (cmd == "--version") {
-            std::cout << "seisph 0.1.0 (plugin API " << kPluginApiVersion << ")\n";
+            // What this build holds: the dimensions (-DSEISPH_BUILD_3D), MPI (-DSEISPH_MPI:
+            // mpirun -np N seisph run) and -march=native (-DSEISPH_NATIVE).
+            std::cout << "seisph 0.1.0 (plugin API " << kPluginApiVersion << "; "
+                      << (SEISPH_HAS_3D ? "2D and 3D" : "2D only") << "; MPI "
+                      << (SEISPH_HAS_MPI ? "yes" : "no") << "; -march=native "
+                      << (SEISPH_HAS_NATIVE ? "yes" : "no") << ")\n";
             return kExitOk;
         }
         std::vector<std::string> names;

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "../test_util.hpp"
+#include "seisph/plugin.hpp"
 
 namespace fs = std::filesystem;
 using namespace seisph;
@@ -185,6 +186,17 @@ TEST_CASE("--threads above the hardware threads is capped, with a warning") {
     CHECK(r.output.find("warning: --threads 999 is more than the") != std::string::npos);
     CHECK(r.output.find("hardware threads of this machine; using") != std::string::npos);
     CHECK(r.output.find("on 999 threads") == std::string::npos);
+}
+
+TEST_CASE("seisph --version says what the build holds: the plugin API, the dimensions, MPI") {
+    const Result r = seisph_cli("--version");
+    INFO(r.output);
+    CHECK(r.code == 0);
+    CHECK(r.output.find("plugin API " + std::to_string(kPluginApiVersion)) != std::string::npos);
+    const bool have_3d = fs::exists(fs::path(SEISPH_PLUGIN_DIR) / "seisph_linear_elastic.3d.so");
+    CHECK(r.output.find(have_3d ? "2D and 3D" : "2D only") != std::string::npos);
+    CHECK((r.output.find("MPI yes") != std::string::npos ||
+           r.output.find("MPI no") != std::string::npos));
 }
 
 TEST_CASE("describe lists the core keys by section, --json and --markdown, in 2D and 3D") {
