@@ -44,13 +44,26 @@ MemoryEstimate estimate_memory(const Case& c) {
             for (int d = 0; d < kDim; ++d)
                 lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
     }
-    // Each boundary: layers covering the kernel support along the bodies' bounding box.
+    // Each boundary: at most a shell of layers covering the kernel support around the bodies'
+    // bounding box, i.e. the lattice points of the box grown by that thickness on every side,
+    // less the box's own (in 2D perimeter/dx x layers + 4 layers^2; in 3D the six faces, the
+    // twelve edges and the eight corners of a surface, not a perimeter).
     if (!c.bodies.empty()) {
         const double layers = std::ceil(2.0 * c.h() / c.dx) + 1;
-        double perimeter = 0;
-        for (int d = 0; d < kDim; ++d) perimeter += 2 * (hi[d] - lo[d]);
-        m.boundary = static_cast<double>(c.boundaries.size()) *
-                     std::ceil(perimeter / c.dx + 4 * layers) * layers;
+        double shell = 0;
+        if constexpr (kDim == 2) {
+            double perimeter = 0;
+            for (int d = 0; d < kDim; ++d) perimeter += 2 * (hi[d] - lo[d]);
+            shell = std::ceil(perimeter / c.dx + 4 * layers) * layers;
+        } else {
+            double inner = 1, outer = 1;
+            for (int d = 0; d < kDim; ++d) {
+                const double n = (hi[d] - lo[d]) / c.dx;
+                inner *= n, outer *= n + 2 * layers;
+            }
+            shell = std::ceil(outer - inner);
+        }
+        m.boundary = static_cast<double>(c.boundaries.size()) * shell;
     }
     m.bytes = (m.soil + m.boundary) * kPeakBytesPerParticle + kBaseBytes;
     return m;

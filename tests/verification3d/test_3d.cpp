@@ -10,9 +10,11 @@
 #include <vector>
 
 #include "../verification/run_case.hpp"
+#include "seisph/engine.hpp"
 #include "seisph/errors.hpp"
 #include "seisph/geometry.hpp"
 #include "seisph/kernel.hpp"
+#include "seisph/memory.hpp"
 #include "seisph/registry.hpp"
 #include "seisph/sph_terms.hpp"
 #include "seisph/wall.hpp"
@@ -250,4 +252,29 @@ TEST_CASE("free_field, second_order_correction and seisph post refuse a 3D case 
     INFO(post.output);
     CHECK(post.code == 2);
     CHECK(post.output.find("reading particles back is 2D only") != std::string::npos);
+}
+
+// The memory estimate of `check` counts the boundary layers of a 3D box as a shell around its
+// faces, edges and corners (it counted a 2D perimeter before: 384 for the geostatic block's 3,888
+// wall particles). It is an upper bound for refusing a case that cannot fit: at least the
+// particles the engine makes, and not wildly more.
+TEST_CASE(
+    "3D memory estimate: the boundary layers at least as many as the engine makes, within 3 "
+    "times") {
+    Registry reg;
+    test::use_build_plugins(reg);
+    for (const char* cfg :
+         {"configs/verification/3d/geostatic.toml", "configs/verification/3d/p_wave.toml"}) {
+        const Case c = load_case(test::source_dir() / cfg, {}, reg);
+        const MemoryEstimate m = estimate_memory(c);
+        Engine e(c, reg);
+        double boundary = 0, soil = 0;
+        for (std::size_t i = 0; i < e.particles().size(); ++i)
+            (e.particles().kind[i] == Kind::soil ? soil : boundary) += 1;
+        INFO(cfg << ": estimate " << m.boundary << " boundary and " << m.soil
+                 << " soil particles, the engine " << boundary << " and " << soil);
+        CHECK(m.soil == doctest::Approx(soil).epsilon(0.02));
+        CHECK(m.boundary >= boundary);
+        CHECK(m.boundary <= 3 * boundary);
+    }
 }
