@@ -1159,6 +1159,12 @@ void Engine::kick() {
         vmax2 = std::max(vmax2, v2);
         amax2 = std::max(amax2, a2);
     }
+    set_kick_maxima(vmax2, amax2);
+}
+
+// The largest speed and acceleration of the kick (the next dt's and the health check's), from
+// the squares its loop found; across ranks the global maxima.
+void Engine::set_kick_maxima(double vmax2, double amax2) {
     vmax_ = std::sqrt(vmax2);
     amax_ = std::sqrt(amax2);
     if (dist_) {
@@ -1192,12 +1198,7 @@ void Engine::kick_rayleigh() {
         vmax2 = std::max(vmax2, v2);
         amax2 = std::max(amax2, a2);
     }
-    vmax_ = std::sqrt(vmax2);
-    amax_ = std::sqrt(amax2);
-    if (dist_) {
-        ScopedTimer t{dist_->report.reduce_s};
-        vmax_ = dist_->comm->max(vmax_), amax_ = dist_->comm->max(amax_);
-    }
+    set_kick_maxima(vmax2, amax2);
 }
 
 // Drift: x_{n+1} = x_n + dt v_{n+1}, rho_{n+1} = rho_n + dt drho; a particle leaving the

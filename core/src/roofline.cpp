@@ -36,7 +36,7 @@ inline double chains(double* x, double m, double a, long iterations) {
     return s;
 }
 
-constexpr int kVectorChains = 24, kScalarChains = 12, kChains = 24;
+constexpr int kVectorChains = 24, kScalarChains = 12;
 
 double fma_chains(double* x, double m, double a, long iterations) {
     return chains<kVectorChains>(x, m, a, iterations);
@@ -51,8 +51,8 @@ double measure(double (*kernel)(double*, double, double, long), int n_chains, do
                int repeats) {
     // m < 1 and a small: the chains converge to a / (1 - m) and stay normal numbers.
     volatile double vm = 0.999999, va = 1e-7;
-    alignas(64) double x[kChains];
-    for (int k = 0; k < kChains; ++k) x[k] = 1.0 + k * 1e-3;
+    alignas(64) double x[kVectorChains];  // the longer of the two kernels' chains
+    for (int k = 0; k < kVectorChains; ++k) x[k] = 1.0 + k * 1e-3;
     volatile double sink = 0;
     // Calibrate the iteration count to about 50 ms.
     long iterations = 1 << 16;

@@ -1,6 +1,4 @@
 // A seisph built without MPI (SEISPH_MPI off, or no MPI found): no ranks.
-#include <cstdlib>
-
 #include "../mpi_run.hpp"
 
 namespace seisph::cli {

@@ -280,6 +280,7 @@ class Engine {
     void regularise_stress();
     void kick();
     void kick_rayleigh();
+    void set_kick_maxima(double vmax2, double amax2);
     void add_viscous_stress();
     void restore_stress();
     void drift();
